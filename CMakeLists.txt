@@ -1,0 +1,49 @@
+cmake_minimum_required(VERSION 3.25)
+project(tnr VERSION 0.1.0 LANGUAGES CXX)
+
+# tnr: LiDAR teach-and-repeat for a Clearpath Husky with a Velodyne HDL-32E.
+# Targets follow the design card (docs/DESIGN.md): dependencies point one way,
+#   firmware_iface <- drivers, mapping <- localisation, config, and tools/tests use all.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(TNR_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TNR_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(TNR_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
+option(TNR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(TNR_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
+find_package(Threads REQUIRED)
+
+# Where the tools look for the shipped YAML files when no --config is given.
+set(TNR_CONFIG_DIR "${CMAKE_CURRENT_SOURCE_DIR}/config")
+
+add_subdirectory(firmware_iface)
+add_subdirectory(config)
+add_subdirectory(drivers)
+add_subdirectory(mapping)
+add_subdirectory(localisation)
+add_subdirectory(tools)
+
+if(TNR_BUILD_TESTS OR TNR_BUILD_BENCHMARKS OR TNR_BUILD_FUZZERS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

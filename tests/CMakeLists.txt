@@ -1,0 +1,49 @@
+# GoogleTest suite (unit, integration, end-to-end), Google Benchmark programs, fuzz targets.
+set(TNR_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+if(TNR_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+
+  # One executable per area keeps link times short on two cores.
+  function(tnr_add_test name)
+    add_executable(${name} ${ARGN})
+    target_link_libraries(${name} PRIVATE tnr_test_support GTest::gtest GTest::gtest_main)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  endfunction()
+
+  add_library(tnr_test_support STATIC support/test_support.cpp support/alloc_counter.cpp)
+  target_include_directories(tnr_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_definitions(tnr_test_support PUBLIC
+    TNR_TEST_DATA_DIR="${TNR_TEST_DATA_DIR}"
+    TNR_CONFIG_DIR="${TNR_CONFIG_DIR}"
+    TNR_CLI_PATH="$<TARGET_FILE:tnr>")
+  target_link_libraries(tnr_test_support PUBLIC tnr::drivers tnr::config tnr::firmware_iface GTest::gtest)
+  add_dependencies(tnr_test_support tnr)
+
+  tnr_add_test(test_firmware_iface
+    unit/test_hdl32e_data_packet.cpp
+    unit/test_hdl32e_position_packet.cpp
+    unit/test_nmea.cpp
+    unit/test_scan.cpp)
+  tnr_add_test(test_config unit/test_config.cpp)
+  tnr_add_test(test_hdl32e_decoding
+    unit/test_hdl32e_calibration.cpp
+    unit/test_hdl32e_decoder.cpp
+    unit/test_scan_assembler.cpp
+    unit/test_monterey.cpp
+    unit/test_fixed_memory.cpp)
+  tnr_add_test(test_lidar_sources
+    unit/test_pcap_source.cpp
+    unit/test_pcap_writer.cpp
+    unit/test_udp_source.cpp)
+  target_link_libraries(test_lidar_sources PRIVATE PkgConfig::PCAP Boost::headers Threads::Threads)
+  tnr_add_test(test_cli cli/test_cli.cpp)
+endif()
+
+if(TNR_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+if(TNR_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()

@@ -1,0 +1,43 @@
+#pragma once
+// Helpers shared by the test executables: data paths, scratch folders, running the CLI.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace tnr::test {
+
+// A file under tests/data/.
+std::filesystem::path data_path(std::string_view relative);
+// The monterey capture (real HDL-32E, VeloView test data, Apache-2.0).
+std::filesystem::path monterey_pcap();
+
+// A fresh scratch folder, removed with everything in it when the object dies.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(std::string_view name) const { return path_ / name; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+std::vector<std::uint8_t> read_bytes(const std::filesystem::path& file);
+std::string read_text(const std::filesystem::path& file);
+void write_bytes(const std::filesystem::path& file, const std::vector<std::uint8_t>& bytes);
+void write_text(const std::filesystem::path& file, std::string_view text);
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+// Runs the built `tnr` with the given arguments (a shell word list, already quoted).
+CommandResult run_tnr(const std::string& args);
+
+}  // namespace tnr::test

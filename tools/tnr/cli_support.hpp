@@ -1,0 +1,32 @@
+#pragma once
+// Shared plumbing of the `tnr` subcommands: exit codes, one-line errors, registration.
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace tnr::tools {
+
+// The CLI's exit-code contract (README "Exit codes").
+enum ExitCode : int { kExitOk = 0, kExitRuntime = 1, kExitUsage = 2 };
+
+// A subcommand: its CLI11 node and what runs when it was chosen.
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+using CommandList = std::vector<Command>;
+
+// Prints "tnr <command>: <reason>" on stderr (one line) and returns `code`.
+int fail(std::string_view command, int code, std::string_view reason);
+
+// Each subcommand registers itself here (one file per command, cmd_<name>.cpp).
+void add_decode_command(CLI::App& root, CommandList& commands);
+void add_record_command(CLI::App& root, CommandList& commands);
+void add_demo_command(CLI::App& root, CommandList& commands);
+
+// The directory holding the shipped YAML files: $TNR_CONFIG_DIR, else the source tree's config/.
+std::string default_config_dir();
+
+}  // namespace tnr::tools
