@@ -18,7 +18,7 @@ if(TNR_BUILD_TESTS)
     TNR_TEST_DATA_DIR="${TNR_TEST_DATA_DIR}"
     TNR_CONFIG_DIR="${TNR_CONFIG_DIR}"
     TNR_CLI_PATH="$<TARGET_FILE:tnr>")
-  target_link_libraries(tnr_test_support PUBLIC tnr::drivers tnr::config tnr::firmware_iface GTest::gtest)
+  target_link_libraries(tnr_test_support PUBLIC tnr_wiring tnr::drivers tnr::config tnr::firmware_iface GTest::gtest)
   add_dependencies(tnr_test_support tnr)
 
   tnr_add_test(test_firmware_iface

@@ -1,13 +1,20 @@
 # Executables: `tnr`, one CLI with git-style subcommands.
+# The wiring from config files to driver and algorithm settings, shared with the tests.
+add_library(tnr_wiring STATIC tnr/lidar_settings.cpp)
+target_include_directories(tnr_wiring PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tnr_wiring PUBLIC tnr::drivers tnr::config PRIVATE Boost::headers)
+
 add_executable(tnr
   tnr/main.cpp
   tnr/cli_support.cpp
-  tnr/lidar_settings.cpp
+  tnr/capture_decode.cpp
+  tnr/scan_files.cpp
   tnr/cmd_decode.cpp
   tnr/cmd_record.cpp
   tnr/cmd_demo.cpp
 )
 target_include_directories(tnr PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(tnr PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}" TNR_VERSION="${PROJECT_VERSION}")
-target_link_libraries(tnr PRIVATE tnr::drivers tnr::config tnr::mapping tnr::localisation
+target_compile_definitions(tnr PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}" TNR_VERSION="${PROJECT_VERSION}"
+  TNR_DEMO_CAPTURE="${PROJECT_SOURCE_DIR}/tests/data/kitware-veloview-monterey/monterey-first-100-packets.pcap")
+target_link_libraries(tnr PRIVATE tnr_wiring tnr::drivers tnr::config tnr::mapping tnr::localisation
   CLI11::CLI11 nlohmann_json::nlohmann_json)

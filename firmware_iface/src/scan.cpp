@@ -35,24 +35,6 @@ void Scan::clear() noexcept {
   info_ = ScanInfo{};
 }
 
-bool Scan::push(const ScanPoint& p) noexcept {
-  if (size_ == capacity_) return false;
-  if (size_ == 0) info_.start_time_s = p.time_s;
-  info_.end_time_s = p.time_s;
-  const std::size_t i = size_++;
-  x_[i] = p.x;
-  y_[i] = p.y;
-  z_[i] = p.z;
-  distance_[i] = p.distance;
-  azimuth_[i] = p.azimuth_deg;
-  time_offset_[i] = static_cast<float>(p.time_s - info_.start_time_s);
-  intensity_[i] = p.intensity;
-  laser_[i] = p.laser;
-  ring_[i] = p.ring;
-  ret_[i] = p.ret;
-  return true;
-}
-
 ScanPoint Scan::point(std::size_t i) const noexcept {
   ScanPoint p;
   p.x = x_[i];

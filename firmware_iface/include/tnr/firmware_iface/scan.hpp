@@ -64,7 +64,7 @@ class Scan {
   // Forgets the points and the info; keeps the storage.
   void clear() noexcept;
   // Appends a point; false (and nothing written) when the scan is full.
-  bool push(const ScanPoint& p) noexcept;
+  inline bool push(const ScanPoint& p) noexcept;
   ScanPoint point(std::size_t i) const noexcept;
 
   std::span<const float> x() const noexcept { return {x_.data(), size_}; }
@@ -96,5 +96,23 @@ class Scan {
   std::vector<ReturnKind> ret_;
   ScanInfo info_;
 };
+
+inline bool Scan::push(const ScanPoint& p) noexcept {
+  if (size_ == capacity_) return false;
+  if (size_ == 0) info_.start_time_s = p.time_s;
+  info_.end_time_s = p.time_s;
+  const std::size_t i = size_++;
+  x_[i] = p.x;
+  y_[i] = p.y;
+  z_[i] = p.z;
+  distance_[i] = p.distance;
+  azimuth_[i] = p.azimuth_deg;
+  time_offset_[i] = static_cast<float>(p.time_s - info_.start_time_s);
+  intensity_[i] = p.intensity;
+  laser_[i] = p.laser;
+  ring_[i] = p.ring;
+  ret_[i] = p.ret;
+  return true;
+}
 
 }  // namespace tnr::fw
