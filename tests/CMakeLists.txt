@@ -12,7 +12,8 @@ if(TNR_BUILD_TESTS)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
   endfunction()
 
-  add_library(tnr_test_support STATIC support/test_support.cpp support/alloc_counter.cpp)
+  add_library(tnr_test_support STATIC support/test_support.cpp support/alloc_counter.cpp
+    support/capture_builder.cpp)
   target_include_directories(tnr_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(tnr_test_support PUBLIC
     TNR_TEST_DATA_DIR="${TNR_TEST_DATA_DIR}"
