@@ -39,7 +39,7 @@ if(TNR_BUILD_TESTS)
     unit/test_pcap_writer.cpp
     unit/test_udp_source.cpp)
   target_link_libraries(test_lidar_sources PRIVATE PkgConfig::PCAP Boost::headers Threads::Threads)
-  tnr_add_test(test_cli cli/test_cli.cpp)
+  tnr_add_test(test_cli cli/test_cli.cpp cli/test_record_cli.cpp)
 endif()
 
 if(TNR_BUILD_BENCHMARKS)

@@ -7,6 +7,7 @@
 #include <arpa/inet.h>
 
 #include <charconv>
+#include <initializer_list>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -21,9 +22,16 @@ constexpr std::string_view kUdpScheme = "udp://";
 constexpr std::string_view kPcapScheme = "pcap://";
 constexpr std::string_view kUdpForm = "udp://SENSOR_ADDR:PORT[?bind=ADDR&position_port=N&rcvbuf=BYTES]";
 
+// Joins pieces by append(): `"literal" + std::string(...)` trips a GCC 12 -Wrestrict false positive.
+std::string cat(std::initializer_list<std::string_view> parts) {
+  std::string s;
+  for (const std::string_view p : parts) s.append(p);
+  return s;
+}
+
 OpenResult bad(std::string_view uri, std::string_view why) {
   OpenResult r;
-  r.error = "bad lidar URI '" + std::string(uri) + "': " + std::string(why);
+  r.error = cat({"bad lidar URI '", uri, "': ", why});
   r.bad_input = true;
   return r;
 }
@@ -51,7 +59,7 @@ OpenResult open_udp(std::string_view uri, const SourceOptions& options) {
     rest = rest.substr(0, q);
   }
   const auto colon = rest.rfind(':');
-  if (colon == std::string_view::npos) return bad(uri, "missing :PORT; expected " + std::string(kUdpForm));
+  if (colon == std::string_view::npos) return bad(uri, cat({"missing :PORT; expected ", kUdpForm}));
   UdpSourceConfig config;
   const auto sensor = parse_ipv4(rest.substr(0, colon));
   if (!sensor) return bad(uri, "sensor address must be an IPv4 address (0.0.0.0 = any sender)");
@@ -69,7 +77,7 @@ OpenResult open_udp(std::string_view uri, const SourceOptions& options) {
     const std::string_view item = query.substr(0, amp);
     query = amp == std::string_view::npos ? std::string_view{} : query.substr(amp + 1);
     const auto eq = item.find('=');
-    if (eq == std::string_view::npos) return bad(uri, "query item '" + std::string(item) + "' is not KEY=VALUE");
+    if (eq == std::string_view::npos) return bad(uri, cat({"query item '", item, "' is not KEY=VALUE"}));
     const std::string_view key = item.substr(0, eq), value = item.substr(eq + 1);
     if (key == "bind" && !seen_bind) {
       seen_bind = true;
@@ -88,9 +96,9 @@ OpenResult open_udp(std::string_view uri, const SourceOptions& options) {
       if (!b) return bad(uri, "rcvbuf must be a positive number of bytes");
       config.receive_buffer_bytes = *b;
     } else if (key == "bind" || key == "position_port" || key == "rcvbuf") {
-      return bad(uri, "'" + std::string(key) + "' given twice");
+      return bad(uri, cat({"'", key, "' given twice"}));
     } else {
-      return bad(uri, "unknown query key '" + std::string(key) + "' (known: bind, position_port, rcvbuf)");
+      return bad(uri, cat({"unknown query key '", key, "' (known: bind, position_port, rcvbuf)"}));
     }
   }
   if (config.listen_position && config.position_port == config.data_port) {
@@ -125,7 +133,7 @@ OpenResult open_lidar_source(std::string_view uri, const SourceOptions& options)
   if (uri.starts_with(kPcapScheme)) {
     path = uri.substr(kPcapScheme.size());
   } else if (const auto sep = uri.find("://"); sep != std::string_view::npos) {
-    return bad(uri, "unknown scheme '" + std::string(uri.substr(0, sep)) + "' (expected udp:// or pcap://)");
+    return bad(uri, cat({"unknown scheme '", uri.substr(0, sep), "' (expected udp:// or pcap://)"}));
   }
   if (path.empty()) return bad(uri, "no capture file given");
   PcapOpenResult p = PcapSource::open(std::string(path), options, std::string(uri));
