@@ -17,3 +17,4 @@ assembler:
   min_rpm: 300                 # the scan buffer holds one revolution at this speed
   max_returns: 2               # 2 sizes the buffer for dual-return mode
   max_gap_s: 0.1               # a longer silence ends the scan instead of joining across it
+  point_clock: sensor          # sensor (its us stamps, put on the record clock) | record (each packet's record stamp)

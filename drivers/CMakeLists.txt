@@ -8,6 +8,7 @@ add_library(tnr_drivers
   src/hdl32e_calibration.cpp
   src/hdl32e_decoder.cpp
   src/scan_assembler.cpp
+  src/sensor_clock.cpp
   src/hdl32e_driver.cpp
 )
 add_library(tnr::drivers ALIAS tnr_drivers)

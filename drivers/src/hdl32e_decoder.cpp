@@ -40,7 +40,7 @@ Hdl32eDecoder::Hdl32eDecoder(const DecoderSettings& settings) : settings_(settin
     sin_vert_[j] = static_cast<float>(std::sin(w));
     cos_rot_[j] = static_cast<float>(std::cos(r));
     sin_rot_[j] = static_cast<float>(std::sin(r));
-    dist_corr_[j] = static_cast<float>(cal.lasers[j].distance_m);
+    dist_corr_d_[j] = cal.lasers[j].distance_m;
     has_rotation_ = has_rotation_ || cal.lasers[j].rotation_deg != 0.0;
     const double firing_index = settings_.firing_timing == FiringTiming::Sequential ? static_cast<double>(j)
                                                                                      : static_cast<double>(j / 2);
@@ -52,8 +52,6 @@ Hdl32eDecoder::Hdl32eDecoder(const DecoderSettings& settings) : settings_(settin
       veloview_fraction_[b][j] = ((block0 + firing_index * hdl::kFiringPeriodUs) - block0) / (next0 - block0);
     }
   }
-  min_range_ = static_cast<float>(settings_.min_range_m);
-  max_range_ = static_cast<float>(settings_.max_range_m);
 }
 
 DecodeStatus Hdl32eDecoder::prepare(std::span<const std::uint8_t> bytes, double stamp_s, float last_step,
@@ -183,11 +181,13 @@ int Hdl32eDecoder::emit(const PreparedPacket& packet, int seq, int first_laser, 
         ++counters_.zero_returns;
         return;
       }
-      const float dist = static_cast<float>(r) * static_cast<float>(hdl::kDistanceUnitM) + dist_corr_[ju];
-      if (dist < min_range_ || dist > max_range_) {
+      // In double, so that a range limit on an exact 2 mm step is not missed by float rounding.
+      const double range = r * hdl::kDistanceUnitM + dist_corr_d_[ju];
+      if (range < settings_.min_range_m || range > settings_.max_range_m) {
         ++counters_.out_of_range;
         return;
       }
+      const float dist = static_cast<float>(range);
       const float xy = dist * cv;
       pt.x = xy * ca;
       pt.y = -xy * sa;

@@ -51,6 +51,12 @@ DecodeStatus ScanAssembler::push(std::span<const std::uint8_t> payload, double s
     case DecodeStatus::WrongProduct: ++counters_.wrong_product; return status;
   }
   ++counters_.decoded_packets;
+  if (settings_.point_clock == AssemblerSettings::PointClock::Sensor) {
+    // Only packets that decoded move the clock: a corrupt one must not re-anchor it.
+    const double shift = clock_.map(prepared_.timestamp_us, stamp_s) - stamp_s;
+    prepared_.stamp_s += shift;
+    for (double& t : prepared_.time_s) t += shift;
+  }
   const PreparedPacket& pkt = prepared_;
   const int n = pkt.sequences;
 

@@ -44,7 +44,8 @@ int run_decode(const DecodeOptions& o) {
   LidarSettings settings;
   try {
     settings = load_lidar_settings(o.config.empty() ? std::filesystem::path(default_config_dir()) / "hdl32e.yaml"
-                                                    : std::filesystem::path(o.config));
+                                                    : std::filesystem::path(o.config),
+                                   default_config_dir());
     if (!o.calibration.empty()) {
       settings.calibration_file = o.calibration;
       settings.decoder.calibration = load_calibration(o.calibration);

@@ -46,7 +46,8 @@ int run_demo(const DemoOptions& o) {
   LidarSettings settings;
   try {
     settings = load_lidar_settings(o.config.empty() ? std::filesystem::path(default_config_dir()) / "hdl32e.yaml"
-                                                    : std::filesystem::path(o.config));
+                                                    : std::filesystem::path(o.config),
+                                   default_config_dir());
   } catch (const config::ConfigError& e) {
     return fail(name, kExitUsage, e.what());
   }

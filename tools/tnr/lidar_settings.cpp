@@ -94,7 +94,7 @@ drivers::Hdl32eCalibration load_calibration(const std::filesystem::path& file) {
   return cal;
 }
 
-LidarSettings load_lidar_settings(const std::filesystem::path& file) {
+LidarSettings load_lidar_settings(const std::filesystem::path& file, const std::filesystem::path& shipped_dir) {
   auto cfg = config::ConfigFile::load(file);
   Section& root = cfg.root();
   LidarSettings s;
@@ -110,7 +110,8 @@ LidarSettings load_lidar_settings(const std::filesystem::path& file) {
     s.default_source = "udp://192.168.1.201:2368";
   }
 
-  s.calibration_file = root.path_to("calibration", "hdl32e_calibration.yaml");
+  s.calibration_file = root.has("calibration") ? root.path_to("calibration", std::nullopt)
+                                               : shipped_dir / "hdl32e_calibration.yaml";
   s.decoder.calibration = load_calibration(s.calibration_file);
 
   if (auto d = root.optional_child("decoder")) {
@@ -139,6 +140,9 @@ LidarSettings load_lidar_settings(const std::filesystem::path& file) {
     s.assembler.min_rpm = a->real("min_rpm", s.assembler.min_rpm, 60.0, 1200.0);
     s.assembler.max_returns = static_cast<int>(a->integer("max_returns", s.assembler.max_returns, 1, 2));
     s.assembler.max_gap_s = a->real("max_gap_s", s.assembler.max_gap_s, 0.001, 10.0);
+    s.assembler.point_clock = a->choice("point_clock", "sensor", {"sensor", "record"}) == "sensor"
+                                  ? drivers::AssemblerSettings::PointClock::Sensor
+                                  : drivers::AssemblerSettings::PointClock::Record;
     a->finish();
   }
   root.finish();

@@ -21,8 +21,9 @@ struct LidarSettings {
   drivers::AssemblerSettings assembler;
 };
 
-// Throws config::ConfigError naming the file and key on any invalid entry.
-LidarSettings load_lidar_settings(const std::filesystem::path& file);
+// Throws config::ConfigError naming the file and key on any invalid entry. Without a
+// `calibration` key, the shipped calibration in `shipped_dir` is used.
+LidarSettings load_lidar_settings(const std::filesystem::path& file, const std::filesystem::path& shipped_dir);
 
 // A calibration in the ros-drivers YAML format (*.yaml, *.yml) or VeloView's XML (*.xml).
 drivers::Hdl32eCalibration load_calibration(const std::filesystem::path& file);

@@ -101,7 +101,7 @@ class Hdl32eDecoder {
   DecoderSettings settings_;
   std::array<float, 32> cos_vert_{}, sin_vert_{};
   std::array<float, 32> cos_rot_{}, sin_rot_{};  // of -rotation correction
-  std::array<float, 32> dist_corr_{};
+  std::array<double, 32> dist_corr_d_{};
   std::array<std::uint8_t, 32> ring_{};
   std::array<double, 32> firing_offset_s_{};  // laser j's time after the sequence's first firing
   std::array<float, 32> firing_fraction_{};   // the same, as a fraction of the sequence period
@@ -109,7 +109,6 @@ class Hdl32eDecoder {
   // halves depends on the block index through cancellation, and Rounded reproduces it bit for bit.
   std::array<std::array<double, 32>, 12> veloview_fraction_{};
   bool has_rotation_ = false;
-  float min_range_ = 0, max_range_ = 0;
   Counters counters_;
 };
 

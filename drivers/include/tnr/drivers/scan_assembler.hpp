@@ -16,6 +16,7 @@
 #include <span>
 
 #include "tnr/drivers/hdl32e_decoder.hpp"
+#include "tnr/drivers/sensor_clock.hpp"
 #include "tnr/firmware_iface/scan.hpp"
 
 namespace tnr::drivers {
@@ -28,6 +29,9 @@ struct AssemblerSettings {
   int max_returns = 2;
   // A silence longer than this (sensor clock) ends the current scan instead of joining across it.
   double max_gap_s = 0.1;
+  // Which clock times the points: `Sensor` (default) maps the sensor's microsecond stamps onto
+  // the record clock (SensorClock); `Record` takes each packet's record stamp as it is.
+  enum class PointClock : std::uint8_t { Sensor, Record } point_clock = PointClock::Sensor;
 };
 
 // Points one scan can hold for these settings (a revolution at min_rpm, plus 2 % margin).
@@ -79,6 +83,7 @@ class ScanAssembler {
   AssemblerSettings settings_;
   fw::Scan scan_;
   PreparedPacket prepared_;
+  SensorClock clock_;
   std::uint16_t cut_ = 0;  // 0.01 deg
   std::uint64_t next_sequence_ = 0;
   // The previous firing sequence and packet, to find the cut and gaps across packets.

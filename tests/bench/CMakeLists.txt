@@ -1,0 +1,6 @@
+# Google Benchmark programs: speed goals are proven here, not by timed tests.
+find_package(benchmark REQUIRED)
+add_executable(bench_hdl32e_decode bench_hdl32e_decode.cpp)
+target_link_libraries(bench_hdl32e_decode PRIVATE tnr::drivers benchmark::benchmark)
+target_compile_definitions(bench_hdl32e_decode PRIVATE
+  TNR_MONTEREY_PCAP="${TNR_TEST_DATA_DIR}/kitware-veloview-monterey/monterey-first-100-packets.pcap")

@@ -1,0 +1,145 @@
+// The `tnr` CLI as a user runs it: help, exit codes, one-line errors, and `tnr decode`
+// on the real captures, including bad and truncated input.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+using tnr::test::run_tnr;
+using tnr::test::TempDir;
+
+namespace {
+std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+int count_lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+}  // namespace
+
+TEST(Cli, HelpListsTheCommandsAndExitsZero) {
+  const auto r = run_tnr("--help");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("decode"), std::string::npos);
+  EXPECT_NE(r.out.find("record"), std::string::npos);
+  EXPECT_NE(r.out.find("demo"), std::string::npos);
+  const auto d = run_tnr("decode --help");
+  EXPECT_EQ(d.exit_code, 0);
+  EXPECT_NE(d.out.find("--min-range"), std::string::npos);
+  EXPECT_NE(d.out.find("--format"), std::string::npos);
+}
+
+TEST(Cli, UsageErrorsExitTwoWithOneLineOnStderr) {
+  for (const char* args : {"", "frobnicate", "decode", "decode x.pcap --out /tmp/x --format las",
+                           "decode x.pcap --out /tmp/x --min-range -3"}) {
+    const auto r = run_tnr(args);
+    EXPECT_EQ(r.exit_code, 2) << args;
+    EXPECT_EQ(count_lines(r.err), 1) << args << ": " << r.err;
+  }
+}
+
+TEST(Cli, DecodeWritesOneCsvPerScanAndReportsJson) {
+  TempDir out;
+  const auto r = run_tnr("decode " + q(tnr::test::monterey_pcap()) + " --out " + q(out.path()) + " --min-range 0 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"frames", "data_packets", "position_packets", "dropped", "ignored", "scans",
+                          "complete_scans", "points", "truncated"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["frames"], 3001);
+  EXPECT_EQ(j["data_packets"], 2702);
+  EXPECT_EQ(j["position_packets"], 299);
+  EXPECT_EQ(j["dropped"], 0);
+  EXPECT_EQ(j["ignored"], 0);
+  EXPECT_EQ(j["scans"], 19);
+  EXPECT_EQ(j["complete_scans"], 17);
+  EXPECT_EQ(j["points"], 872800);
+  EXPECT_EQ(j["truncated"], false);
+
+  // One file per scan, in scan order, partial first and last included; rows in firing order.
+  for (int k = 0; k < 19; ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "scan_%06d.csv", k);
+    ASSERT_TRUE(std::filesystem::exists(out / name)) << name;
+  }
+  EXPECT_FALSE(std::filesystem::exists(out / "scan_000019.csv"));
+  const std::string last = tnr::test::read_text(out / "scan_000018.csv");
+  EXPECT_EQ(last.substr(0, last.find('\n')), "x,y,z,intensity,laser,ring,azimuth_deg,distance,time_s,return");
+  EXPECT_EQ(count_lines(last), 396 + 1);
+  const std::string first = tnr::test::read_text(out / "scan_000000.csv");
+  EXPECT_EQ(count_lines(first), 27649 + 1);
+}
+
+TEST(Cli, DefaultMinimumRangeDropsNearReturns) {
+  TempDir a, b;
+  const auto all = run_tnr("decode " + q(tnr::test::monterey_pcap()) + " --out " + q(a.path()) + " --min-range 0 --json");
+  // The capture has no return under the default 0.4 m; 2 m drops the ground near the car.
+  const auto near = run_tnr("decode " + q(tnr::test::monterey_pcap()) + " --out " + q(b.path()) + " --min-range 2 --json");
+  ASSERT_EQ(all.exit_code, 0);
+  ASSERT_EQ(near.exit_code, 0);
+  const auto ja = nlohmann::json::parse(all.out), jb = nlohmann::json::parse(near.out);
+  EXPECT_LT(jb["points"].get<long>(), ja["points"].get<long>());
+  EXPECT_EQ(ja["points"].get<long>() - jb["points"].get<long>(), jb["out_of_range"].get<long>());
+}
+
+TEST(Cli, DecodeWritesPly) {
+  TempDir out;
+  const auto r = run_tnr("decode " + q(tnr::test::data_path("foxglove-velodyne-cloud/HDL32E_PACKET1.derived.pcap")) +
+                         " --out " + q(out.path()) + " --format ply --min-range 0 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto bytes = tnr::test::read_bytes(out / "scan_000000.ply");
+  const std::string text(bytes.begin(), bytes.end());
+  const auto end = text.find("end_header\n");
+  ASSERT_NE(end, std::string::npos);
+  EXPECT_NE(text.find("format binary_little_endian 1.0"), std::string::npos);
+  EXPECT_NE(text.find("element vertex 382"), std::string::npos);
+  // x y z azimuth distance (float) + intensity laser ring return (uchar) + time (double) = 32 B.
+  EXPECT_EQ(bytes.size() - (end + 11), 382u * 32u);
+  float x = 0;
+  std::memcpy(&x, bytes.data() + end + 11, 4);
+  EXPECT_NEAR(x, -1.5504857, 1e-5);
+}
+
+TEST(Cli, ATruncatedCaptureEndsCleanlyAndIsFlagged) {
+  TempDir dir;
+  auto bytes = tnr::test::read_bytes(tnr::test::monterey_pcap());
+  bytes.resize(bytes.size() / 2 + 123);  // cut mid-record
+  tnr::test::write_bytes(dir / "cut.pcap", bytes);
+  const auto r = run_tnr("decode " + q(dir / "cut.pcap") + " --out " + q(dir / "out") + " --json");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["truncated"], true);
+  EXPECT_GT(j["data_packets"].get<int>(), 1000);
+  EXPECT_NE(r.err.find("warning"), std::string::npos);
+  EXPECT_EQ(count_lines(r.err), 1);
+}
+
+TEST(Cli, NotAPcapIsRefusedWithTheReason) {
+  TempDir dir;
+  tnr::test::write_text(dir / "notes.pcap", "these are not packets\n");
+  const auto r = run_tnr("decode " + q(dir / "notes.pcap") + " --out " + q(dir / "out"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(count_lines(r.err), 1);
+  EXPECT_NE(r.err.find("notes.pcap"), std::string::npos) << r.err;
+  const auto missing = run_tnr("decode " + q(dir / "absent.pcap") + " --out " + q(dir / "out"));
+  EXPECT_EQ(missing.exit_code, 2);
+}
+
+TEST(Cli, ABadConfigNamesTheFileAndKey) {
+  TempDir dir;
+  tnr::test::write_text(dir / "bad.yaml", "decoder:\n  return_mode: triple\n");
+  const auto r = run_tnr("decode " + q(tnr::test::monterey_pcap()) + " --out " + q(dir / "out") + " --config " +
+                         q(dir / "bad.yaml"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("bad.yaml: decoder.return_mode: expected one of"), std::string::npos) << r.err;
+  EXPECT_EQ(count_lines(r.err), 1);
+}
+
+TEST(Cli, DemoDecodesTheBundledCaptureAndSummarisesEachScan) {
+  const auto r = run_tnr("demo --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["scans"], 19);
+  ASSERT_EQ(j["per_scan"].size(), 19u);
+  EXPECT_EQ(j["per_scan"][1]["complete"], true);
+  const auto text = run_tnr("demo");
+  EXPECT_EQ(text.exit_code, 0);
+  EXPECT_NE(text.out.find("19 scans (17 complete)"), std::string::npos) << text.out;
+}
