@@ -56,14 +56,22 @@ int udp_socket(const char* ip, std::uint16_t port) {
   return fd;
 }
 
-std::uint16_t free_port() {
-  const int fd = udp_socket("127.0.0.1", 0);
-  sockaddr_in a{};
-  socklen_t n = sizeof a;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &n);
-  ::close(fd);
-  return ntohs(a.sin_port);
+// `n` distinct free UDP ports: all held at once while asking, so no two are the same.
+std::vector<std::uint16_t> free_ports(int n) {
+  std::vector<int> fds;
+  std::vector<std::uint16_t> ports;
+  for (int i = 0; i < n; ++i) {
+    const int fd = udp_socket("127.0.0.1", 0);
+    sockaddr_in a{};
+    socklen_t len = sizeof a;
+    ::getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+    fds.push_back(fd);
+    ports.push_back(ntohs(a.sin_port));
+  }
+  for (const int fd : fds) ::close(fd);
+  return ports;
 }
+std::uint16_t free_port() { return free_ports(1)[0]; }
 
 // Waits until some process has bound UDP `port`, read from /proc/net/udp: probing by binding
 // the port ourselves would race with, and could block, the very bind we wait for.
@@ -112,8 +120,8 @@ std::string quoted(const std::string& s) { return "'" + s + "'"; }
 TEST(TnrRecord, RecordsTheMontereyCaptureReplayedOverUdp) {
   const auto sent = read_capture(test::monterey_pcap());
   ASSERT_EQ(sent.size(), 3001u);
-  const std::uint16_t data_port = free_port(), position_port = free_port();
-  ASSERT_NE(data_port, position_port);
+  const auto ports = free_ports(2);
+  const std::uint16_t data_port = ports[0], position_port = ports[1];
   test::TempDir tmp;
   const auto out = tmp / "rec.pcap";
 

@@ -220,7 +220,8 @@ TEST(OpenLidarSource, UdpUriWithQuery) {
   ASSERT_NE(udp, nullptr);
   EXPECT_EQ(udp->data_port(), port);
   EXPECT_EQ(udp->position_port(), 0);
-  EXPECT_GE(udp->granted_receive_buffer_bytes(), 262144);  // Linux reports double; root may force
+  EXPECT_EQ(udp->requested_receive_buffer_bytes(), 262144);
+  EXPECT_GE(udp->granted_receive_buffer_bytes(), 262144);  // under rmem_max (4 MiB here), or forced
   Sender sensor(kLoopback);
   ASSERT_TRUE(sensor.send(port, 1206, 9));
   LidarPacket p;

@@ -84,9 +84,11 @@ int run_record(const RecordOptions& o) {
   if (!w.writer) return fail(kName, kExitRuntime, w.error);
   drivers::PcapWriter& writer = *w.writer;
 
-  if (live && udp->granted_receive_buffer_bytes() / 2 < source_options.receive_buffer_bytes) {
-    std::cerr << "tnr record: receive buffer " << udp->granted_receive_buffer_bytes() / 2
-              << " B is smaller than asked; raise net.core.rmem_max or run with CAP_NET_ADMIN\n";
+  // Linux reports the request or twice it when granted, less when net.core.rmem_max capped it.
+  if (live && udp->granted_receive_buffer_bytes() < udp->requested_receive_buffer_bytes()) {
+    std::cerr << "tnr record: receive buffer " << udp->granted_receive_buffer_bytes() << " B granted of "
+              << udp->requested_receive_buffer_bytes()
+              << " B asked; raise net.core.rmem_max or run with CAP_NET_ADMIN\n";
   }
 
   StopSignals stop;

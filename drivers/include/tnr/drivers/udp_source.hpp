@@ -51,10 +51,11 @@ class UdpSource final : public LidarSource {
 
   std::uint16_t data_port() const noexcept;      // as bound
   std::uint16_t position_port() const noexcept;  // as bound; 0 when not listening
-  // SO_RCVBUF as getsockopt reports it for the data socket. Linux reports twice what it can
-  // hold in payload (half is bookkeeping) and caps a request at net.core.rmem_max unless the
-  // process has CAP_NET_ADMIN (SO_RCVBUFFORCE is tried first).
+  // SO_RCVBUF as getsockopt reports it for the data socket. Linux caps a request at
+  // net.core.rmem_max unless the process has CAP_NET_ADMIN (SO_RCVBUFFORCE is tried first),
+  // and most kernels report twice the request when granted (half is bookkeeping).
   int granted_receive_buffer_bytes() const noexcept { return granted_receive_buffer_; }
+  int requested_receive_buffer_bytes() const noexcept { return config_.receive_buffer_bytes; }
   // Datagrams the kernel dropped because a receive buffer was full, both sockets together.
   std::uint64_t kernel_drops() const noexcept;
   // Whether the last datagram carried a kernel timestamp.
