@@ -23,7 +23,8 @@ for (let off = 24; off + 16 <= file.length; ) {
 
 const transformer = new vc.Transformer(new vc.Calibration(vc.Model.HDL32E), { minRange: 0, maxRange: 131 });
 const perCloud = 181;
-function pass() {
+// "fresh": a new PointCloud per revolution, as the library's examples do.
+function passFresh() {
   let points = 0;
   for (let i = 0; i < packets.length; i += perCloud) {
     const n = Math.min(perCloud, packets.length - i);
@@ -34,19 +35,35 @@ function pass() {
   }
   return points;
 }
-
-for (let i = 0; i < 5; i++) pass();  // warm-up: let the JIT compile the hot path
-const seconds = Number(secondsArg ?? 5);
-let points = 0, passes = 0;
-const start = process.hrtime.bigint();
-let elapsed = 0;
-while (elapsed < seconds) {
-  points += pass();
-  passes++;
-  elapsed = Number(process.hrtime.bigint() - start) / 1e9;
+// "reused": one PointCloud allocated once and rewound (width = 0) per revolution: the
+// library's best case, with no allocation per scan (what tnr does).
+const reused = new vc.PointCloud({ stamp: 0, maxPoints: perCloud * vc.RawPacket.MAX_POINTS_PER_PACKET });
+function passReused() {
+  let points = 0;
+  for (let i = 0; i < packets.length; i += perCloud) {
+    const n = Math.min(perCloud, packets.length - i);
+    reused.width = 0;
+    for (let k = 0; k < n; k++) transformer.unpack(new vc.RawPacket(packets[i + k]), 0, 0, reused);
+    points += reused.width;
+  }
+  return points;
 }
+
+function measure(pass, seconds) {
+  for (let i = 0; i < 5; i++) pass();  // warm-up: let the JIT compile the hot path
+  let points = 0, passes = 0, elapsed = 0;
+  const start = process.hrtime.bigint();
+  while (elapsed < seconds) {
+    points += pass();
+    passes++;
+    elapsed = Number(process.hrtime.bigint() - start) / 1e9;
+  }
+  return { points_per_pass: points / passes, passes, seconds: elapsed, points_per_second: points / elapsed,
+           packets_per_second: (packets.length * passes) / elapsed };
+}
+
+const seconds = Number(secondsArg ?? 5);
 console.log(JSON.stringify({
   decoder: "@foxglove/velodyne-cloud", node: process.version, packets: packets.length,
-  points_per_pass: points / passes, passes, seconds: elapsed,
-  points_per_second: points / elapsed, packets_per_second: (packets.length * passes) / elapsed,
+  fresh: measure(passFresh, seconds), reused: measure(passReused, seconds),
 }));

@@ -262,7 +262,9 @@ TEST(SensorClock, RemovesReceiveJitterAndFollowsSteps) {
     const double record = 5000.0 + us * 1e-6 + delays[i];
     const double t = clock.map(us, record);
     EXPECT_GT(t, previous);
-    if (i >= 3) EXPECT_NEAR(t, 5000.0 + us * 1e-6 + 100e-6, 2e-6) << i;  // the smallest delay seen
+    if (i >= 3) {
+      EXPECT_NEAR(t, 5000.0 + us * 1e-6 + 100e-6, 2e-6) << i;  // the smallest delay seen
+    }
     previous = t;
   }
   // The host clock is stepped by 2 s: the mapping follows at once.

@@ -98,10 +98,16 @@ class Hdl32eDecoder {
   const Counters& counters() const noexcept { return counters_; }
 
  private:
+  template <bool Dual, AzimuthInterpolation Interp, bool Rotation>
+  int emit_sequence(const PreparedPacket& packet, int seq, int first_laser, fw::Scan& scan) noexcept;
+
   DecoderSettings settings_;
   std::array<float, 32> cos_vert_{}, sin_vert_{};
   std::array<float, 32> cos_rot_{}, sin_rot_{};  // of -rotation correction
-  std::array<double, 32> dist_corr_d_{};
+  std::array<float, 32> dist_corr_{};
+  std::array<float, 32> rotation_deg_{};
+  std::array<std::uint32_t, 32> raw_min_{}, raw_max_{};  // range limits in raw 2 mm counts
+  std::array<float, 32> firing_offset_f_{};
   std::array<std::uint8_t, 32> ring_{};
   std::array<double, 32> firing_offset_s_{};  // laser j's time after the sequence's first firing
   std::array<float, 32> firing_fraction_{};   // the same, as a fraction of the sequence period

@@ -67,6 +67,26 @@ class Scan {
   inline bool push(const ScanPoint& p) noexcept;
   ScanPoint point(std::size_t i) const noexcept;
 
+  // Bulk append, for decoders: the columns from the current end on. Write at most room()
+  // points there (time offsets relative to info().start_time_s, which must be set while the
+  // scan is empty), then commit() them.
+  struct Tail {
+    float *x, *y, *z, *distance, *azimuth_deg, *time_offset;
+    std::uint8_t *intensity, *laser, *ring;
+    ReturnKind* ret;
+  };
+  Tail tail() noexcept {
+    return {x_.data() + size_,        y_.data() + size_,         z_.data() + size_,
+            distance_.data() + size_, azimuth_.data() + size_,   time_offset_.data() + size_,
+            intensity_.data() + size_, laser_.data() + size_,    ring_.data() + size_,
+            ret_.data() + size_};
+  }
+  std::size_t room() const noexcept { return capacity_ - size_; }
+  void commit(std::size_t n, double end_time_s) noexcept {
+    size_ += n;
+    info_.end_time_s = end_time_s;
+  }
+
   std::span<const float> x() const noexcept { return {x_.data(), size_}; }
   std::span<const float> y() const noexcept { return {y_.data(), size_}; }
   std::span<const float> z() const noexcept { return {z_.data(), size_}; }
