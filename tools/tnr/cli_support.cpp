@@ -15,4 +15,8 @@ std::string default_config_dir() {
   return TNR_CONFIG_DIR;
 }
 
+std::string config_path(const std::string& option, const char* name) {
+  return option.empty() ? default_config_dir() + "/" + name : option;
+}
+
 }  // namespace tnr::tools

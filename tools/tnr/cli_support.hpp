@@ -29,4 +29,7 @@ void add_demo_command(CLI::App& root, CommandList& commands);
 // The directory holding the shipped YAML files: $TNR_CONFIG_DIR, else the source tree's config/.
 std::string default_config_dir();
 
+// The path a `--config` option names, or the shipped `name` when it was not given.
+std::string config_path(const std::string& option, const char* name);
+
 }  // namespace tnr::tools

@@ -43,9 +43,7 @@ int run_decode(const DecodeOptions& o) {
   const char* name = "decode";
   LidarSettings settings;
   try {
-    settings = load_lidar_settings(o.config.empty() ? std::filesystem::path(default_config_dir()) / "hdl32e.yaml"
-                                                    : std::filesystem::path(o.config),
-                                   default_config_dir());
+    settings = load_lidar_settings(config_path(o.config, "hdl32e.yaml"), default_config_dir());
     if (!o.calibration.empty()) {
       settings.calibration_file = o.calibration;
       settings.decoder.calibration = load_calibration(o.calibration);

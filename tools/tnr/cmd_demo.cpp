@@ -45,9 +45,7 @@ int run_demo(const DemoOptions& o) {
   const char* name = "demo";
   LidarSettings settings;
   try {
-    settings = load_lidar_settings(o.config.empty() ? std::filesystem::path(default_config_dir()) / "hdl32e.yaml"
-                                                    : std::filesystem::path(o.config),
-                                   default_config_dir());
+    settings = load_lidar_settings(config_path(o.config, "hdl32e.yaml"), default_config_dir());
   } catch (const config::ConfigError& e) {
     return fail(name, kExitUsage, e.what());
   }
