@@ -10,7 +10,13 @@ using tnr::test::run_tnr;
 using tnr::test::TempDir;
 
 namespace {
-std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+// Shell-quoted. Built by appending: GCC 12 warns falsely (-Wrestrict) on "lit" + std::string.
+std::string q(const std::filesystem::path& p) {
+  std::string s(1, '\'');
+  s += p.string();
+  s += '\'';
+  return s;
+}
 int count_lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
 }  // namespace
 
