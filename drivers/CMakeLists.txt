@@ -10,6 +10,12 @@ add_library(tnr_drivers
   src/scan_assembler.cpp
   src/sensor_clock.cpp
   src/hdl32e_driver.cpp
+  src/can_bus.cpp
+  src/socketcan_bus.cpp
+  src/candump_log.cpp
+  src/base_kinematics.cpp
+  src/wheel_odometry.cpp
+  src/base_driver.cpp
 )
 add_library(tnr::drivers ALIAS tnr_drivers)
 target_include_directories(tnr_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

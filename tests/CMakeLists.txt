@@ -40,7 +40,22 @@ if(TNR_BUILD_TESTS)
     unit/test_pcap_writer.cpp
     unit/test_udp_source.cpp)
   target_link_libraries(test_lidar_sources PRIVATE PkgConfig::PCAP Boost::headers Threads::Threads)
-  tnr_add_test(test_cli cli/test_cli.cpp cli/test_record_cli.cpp)
+  tnr_add_test(test_can_protocols
+    unit/test_can_frame.cpp
+    unit/test_lynx.cpp
+    unit/test_puma.cpp
+    unit/test_base_firmware_model.cpp)
+  tnr_add_test(test_can_bus
+    unit/test_socketcan_bus.cpp
+    unit/test_candump_log.cpp)
+  target_link_libraries(test_can_bus PRIVATE Boost::headers Threads::Threads)
+  tnr_add_test(test_base_driver
+    unit/test_base_kinematics.cpp
+    unit/test_wheel_odometry.cpp
+    unit/test_base_driver.cpp
+    unit/test_base_end_to_end.cpp)
+  target_link_libraries(test_base_driver PRIVATE Threads::Threads)
+  tnr_add_test(test_cli cli/test_cli.cpp cli/test_base_cli.cpp cli/test_base_record_cli.cpp cli/test_record_cli.cpp)
 endif()
 
 if(TNR_BUILD_BENCHMARKS)

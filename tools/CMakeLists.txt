@@ -12,6 +12,9 @@ add_executable(tnr
   tnr/cmd_decode.cpp
   tnr/cmd_record.cpp
   tnr/cmd_demo.cpp
+  tnr/cmd_odom.cpp
+  tnr/cmd_base.cpp
+  tnr/cmd_base_record.cpp
 )
 target_include_directories(tnr PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(tnr PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}" TNR_VERSION="${PROJECT_VERSION}"

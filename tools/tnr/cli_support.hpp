@@ -25,6 +25,10 @@ int fail(std::string_view command, int code, std::string_view reason);
 void add_decode_command(CLI::App& root, CommandList& commands);
 void add_record_command(CLI::App& root, CommandList& commands);
 void add_demo_command(CLI::App& root, CommandList& commands);
+void add_odom_command(CLI::App& root, CommandList& commands);
+void add_base_command(CLI::App& root, CommandList& commands);  // tnr base status|drive|record
+// `tnr base record`, registered under the `base` node by add_base_command.
+void add_base_record_command(CLI::App& base, CommandList& commands);
 
 // The directory holding the shipped YAML files: $TNR_CONFIG_DIR, else the source tree's config/.
 std::string default_config_dir();

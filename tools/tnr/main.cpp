@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   add_decode_command(app, commands);
   add_record_command(app, commands);
   add_demo_command(app, commands);
+  add_odom_command(app, commands);
+  add_base_command(app, commands);
 
   try {
     app.parse(argc, argv);

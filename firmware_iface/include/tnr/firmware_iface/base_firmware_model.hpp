@@ -1,0 +1,81 @@
+#pragma once
+// A model of the Husky base firmware, for tests and the simulator: the motor controllers as
+// the host sees them over CAN. Each wheel follows its demand through first-order dynamics;
+// the controllers stream feedback (50 Hz) and status (20 Hz) for Lynx, or answer reads for
+// Puma; a demand older than the controller-side command timeout stops the wheel (the real
+// timeout is undocumented upstream: 0.5 s is modelled, and said so). Faults can be injected.
+// Time is given by the caller (seconds, any epoch), so tests run on a fake clock.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "tnr/firmware_iface/can_frame.hpp"
+#include "tnr/firmware_iface/lynx.hpp"
+#include "tnr/firmware_iface/puma.hpp"
+
+namespace tnr::fw {
+
+enum class BaseProtocol : std::uint8_t { Lynx, Puma };
+
+struct BaseModelConfig {
+  BaseProtocol protocol = BaseProtocol::Lynx;
+  double wheel_time_constant_s = 0.08;  // first-order response of a wheel to its demand
+  double max_wheel_rad_s = 20.0;        // the controller saturates here
+  double command_timeout_s = 0.5;       // MODELLED: no demand for this long -> the wheel is stopped
+  double feedback_hz = 50.0;            // Lynx feedback stream
+  double status_hz = 20.0;              // Lynx status stream
+  double bus_voltage_v = 26.5;          // reported as voltage feedback / Puma bus voltage
+  double gear_ratio = 79.0;             // Puma: motor revolutions per wheel revolution
+  std::uint16_t encoder_lines = 1024;   // Puma
+  // Lynx: the four A300 nodes (RL FL FR RR); Puma: devices 2..5 in that order.
+  std::array<std::uint8_t, 4> puma_devices = {2, 3, 4, 5};
+};
+
+class BaseFirmwareModel {
+ public:
+  static constexpr std::size_t kQueueCapacity = 256;  // frames not yet popped (oldest dropped)
+
+  explicit BaseFirmwareModel(const BaseModelConfig& config);
+
+  // A frame from the host (demands, protection state, Puma reads and configuration).
+  void receive(const can::Frame& frame, double now_s) noexcept;
+  // Advances the model to `now_s`, queueing the frames its controllers send meanwhile.
+  void advance(double now_s) noexcept;
+  // The next frame from the controllers; false when none is queued.
+  bool pop(can::Frame& out) noexcept;
+
+  // Truth, in the wheel's forward sense (rad/s, rad), wheel order RL FL FR RR.
+  double wheel_speed(std::size_t wheel) const noexcept;
+  double wheel_travel(std::size_t wheel) const noexcept;
+  double demand(std::size_t wheel) const noexcept;
+
+  // Fault injection.
+  void set_silent(std::size_t wheel, bool silent) noexcept;         // the node stops sending
+  void set_error_flags(std::size_t wheel, std::uint32_t flags) noexcept;  // Lynx error flags / Puma fault bits
+  void set_estop(bool engaged) noexcept;   // wheels stop; status reports it
+  void set_bus_off(bool off) noexcept;     // nothing is sent or received; an error frame is queued
+  std::uint64_t frames_dropped() const noexcept { return dropped_; }
+
+ private:
+  struct Wheel {
+    double demand = 0, speed = 0, travel = 0;
+    double last_demand_s = -1e300;
+    bool silent = false;
+    std::uint32_t error_flags = 0;
+  };
+  void push(const can::Frame& f) noexcept;
+  void step(double dt) noexcept;
+
+  BaseModelConfig config_;
+  std::array<Wheel, 4> wheels_{};
+  bool estop_ = false, bus_off_ = false;
+  bool started_ = false;
+  double now_s_ = 0, next_feedback_s_ = 0, next_status_s_ = 0;
+  std::array<can::Frame, kQueueCapacity> queue_{};
+  std::size_t head_ = 0, count_ = 0;
+  std::uint64_t dropped_ = 0;
+  std::array<std::uint8_t, 4> puma_power_flag_{1, 1, 1, 1};
+  std::array<std::uint8_t, 4> puma_mode_{};
+};
+
+}  // namespace tnr::fw
