@@ -25,6 +25,11 @@ enum class StatusIndex : std::uint8_t {
   Version = 0, MotorTemperature = 1, McuTemperature = 2, PcbTemperature = 3,
   StatusFlags = 4, WarningFlags = 5, ErrorFlags = 6,
 };
+// The e-stop as the base reports it: bit 0 of the StatusFlags word. ASSUMED: lynx_motor_driver
+// publishes the flags word without naming its bits (PROTOCOLS.md 2.3 gives none); the driver and
+// the firmware model agree on this bit, and it must be checked on hardware.
+inline constexpr std::uint32_t kStatusFlagEstop = 1u << 0;
+
 // Status indices 0 and 4..6 carry a u32; the others a float32.
 constexpr bool status_is_integer(StatusIndex i) noexcept {
   return i == StatusIndex::Version || i == StatusIndex::StatusFlags || i == StatusIndex::WarningFlags ||
