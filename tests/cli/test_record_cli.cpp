@@ -161,11 +161,21 @@ TEST(TnrRecord, RecordsTheMontereyCaptureReplayedOverUdp) {
 
   const auto got = read_capture(out, data_port, position_port);
   ASSERT_EQ(got.size(), sent.size());
-  for (std::size_t i = 0; i < got.size(); ++i) {
-    ASSERT_EQ(got[i].kind, sent[i].kind) << i;
-    ASSERT_EQ(0, std::memcmp(got[i].bytes.data(), sent[i].bytes.data(), sent[i].size)) << i;
-    ASSERT_EQ(got[i].source_ip, 0x7F000001u) << i;
-    ASSERT_EQ(got[i].dest_port, sent[i].kind == LidarPacketKind::Data ? data_port : position_port) << i;
+  // Each port's stream arrives complete and in order. Across the two sockets the kernel's
+  // receive stamps decide, and on a loaded machine two datagrams sent microseconds apart to
+  // different sockets may be stamped in either order, so the interleaving is not compared.
+  for (const LidarPacketKind kind : {LidarPacketKind::Data, LidarPacketKind::Position}) {
+    std::vector<const LidarPacket*> a, b;
+    for (const auto& p : sent)
+      if (p.kind == kind) a.push_back(&p);
+    for (const auto& p : got)
+      if (p.kind == kind) b.push_back(&p);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      ASSERT_EQ(0, std::memcmp(b[i]->bytes.data(), a[i]->bytes.data(), a[i]->size)) << i;
+      ASSERT_EQ(b[i]->source_ip, 0x7F000001u) << i;
+      ASSERT_EQ(b[i]->dest_port, kind == LidarPacketKind::Data ? data_port : position_port) << i;
+    }
   }
 }
 
