@@ -36,6 +36,18 @@ constexpr bool status_is_integer(StatusIndex i) noexcept {
          i == StatusIndex::ErrorFlags;
 }
 
+// Status flag bits (status index 4). PROTOCOLS.md 2.3 lists the index but not the bits; these
+// are clearpath_motor_msgs LynxStatus.msg (STATUS_FLAG_* are bit numbers), and
+// lynx_motor_driver.cpp sets `stopped = status_flags & (1 << STATUS_FLAG_ESTOPPED)`.
+inline constexpr std::uint32_t kStatusFlagAdcCalibrated = 1u << 0;
+inline constexpr std::uint32_t kStatusFlagFocEnabled = 1u << 1;
+inline constexpr std::uint32_t kStatusFlagCalibrationRequested = 1u << 2;
+inline constexpr std::uint32_t kStatusFlagCalibrationCancelled = 1u << 3;
+inline constexpr std::uint32_t kStatusFlagEstopped = 1u << 4;  // hardware stop engaged
+// Error flag bit 0 (LynxStatus.msg ERROR_FLAG_NOT_CALIBRATED); other error bits are reported
+// as a raw mask.
+inline constexpr std::uint32_t kErrorFlagNotCalibrated = 1u << 0;
+
 // The system protection states the host broadcasts (0 normal; higher values restrict the
 // controllers). The values follow clearpath's SystemProtection message.
 enum class ProtectionState : std::uint8_t { Normal = 0, Warning = 1, Throttled = 2, Limited = 3, Off = 4 };
@@ -75,6 +87,9 @@ struct Decoded {
   std::uint32_t integer = 0;  // integer status, protection states
 };
 
+// On WrongLength and UnknownIndex, `message` and `node` (and `index`) are filled so the caller
+// can count per node. Debug frames decode with any index: `integer` holds the raw 32 bits and
+// `value` the same bits read as a float (their meaning depends on the index).
 DecodeStatus decode(const can::Frame& frame, Decoded& out) noexcept;
 
 }  // namespace tnr::fw::lynx

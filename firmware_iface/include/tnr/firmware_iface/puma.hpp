@@ -31,6 +31,9 @@ enum class ControlMode : std::uint8_t { Voltage = 0, Current = 1, Speed = 2, Pos
 inline constexpr std::uint8_t kFaultCurrent = 0x01, kFaultTemperature = 0x02, kFaultBusVoltage = 0x04,
                               kFaultGate = 0x08, kFaultComms = 0x10;
 
+// SPD_REF / POS_REF values (LM_REF_QUAD_ENCODER, LM_REF_ENCODER).
+inline constexpr std::uint8_t kRefQuadEncoder = 3, kRefEncoder = 0;
+
 constexpr std::uint32_t make_id(Id id, std::uint8_t device) noexcept {
   return static_cast<std::uint32_t>(id) | (device & 0x3Fu);
 }
@@ -47,8 +50,14 @@ double motor_rpm_to_wheel_rad_s(double rpm, double gear_ratio) noexcept;
 // Encoder position (motor revolutions) to wheel radians: rad = rev * 2 pi / gear.
 double motor_rev_to_wheel_rad(double rev, double gear_ratio) noexcept;
 
+// The payload length of a write / reply with this id: u8 1, u16 2, 8.8 2, 16.16 4; 0 for the
+// enables (VoltageEnable, SpeedEnable), which carry no data.
+std::uint8_t payload_length(Id id) noexcept;
+
 can::Frame encode_speed_set(std::uint8_t device, double motor_rpm) noexcept;
-can::Frame encode_read_request(Id id, std::uint8_t device) noexcept;  // DLC 0
+// DLC 0. For VoltageEnable / SpeedEnable this *is* the command (upstream "reads" SPD_EN to
+// enter speed mode), so decode() reports it as ReadRequest and the firmware acts on it.
+can::Frame encode_read_request(Id id, std::uint8_t device) noexcept;
 can::Frame encode_u8(Id id, std::uint8_t device, std::uint8_t value) noexcept;
 can::Frame encode_u16(Id id, std::uint8_t device, std::uint16_t value) noexcept;
 can::Frame encode_16_16(Id id, std::uint8_t device, double value) noexcept;
@@ -58,9 +67,12 @@ struct StartupSettings {
   std::uint16_t encoder_lines = 1024;  // counts per revolution
   double p = 0.1, i = 0.01, d = 0.0;   // speed-loop gains (16.16)
 };
-// The configuration the host sends after power-up, in order (puma driver.cpp): clear the power
-// flag, speed and position references (encoder), encoder lines, speed mode enable, control
-// mode = speed, P, I, D. Each is then read back and compared (see the base driver).
+// The configuration the host sends after power-up, in the order of puma driver.cpp's
+// configuration states: clear the power flag (write 1 to StatusPower), position reference
+// (encoder), speed reference (quadrature encoder), encoder lines, speed enable (closed loop),
+// control mode = speed (again SpeedEnable: the API selects a mode by its enable message, and
+// upstream sends it in both states), P, I, D. Nine frames. Each is then read back and
+// compared (see the base driver).
 std::vector<can::Frame> startup_sequence(std::uint8_t device, const StartupSettings& s);
 
 enum class DecodeStatus : std::uint8_t { Ok, NotPuma, WrongLength, ReadRequest };
@@ -72,6 +84,8 @@ struct Decoded {
   std::uint32_t integer = 0; // u8/u16 values (fault bits, power flag, mode, lines)
 };
 
+// NotPuma: not an extended data frame, or its id (device bits cleared) is not in `Id`.
+// On WrongLength and ReadRequest, `id` and `device` are filled.
 DecodeStatus decode(const can::Frame& frame, Decoded& out) noexcept;
 
 }  // namespace tnr::fw::puma
