@@ -159,7 +159,7 @@ void BaseFirmwareModel::emit_feedback() noexcept {
 
 void BaseFirmwareModel::emit_status() noexcept {
   if (bus_off_) return;
-  const std::uint32_t flags = kLynxNormalStatus | (estop_ ? lynx::kStatusFlagEstopped : 0u);
+  const std::uint32_t flags = kLynxNormalStatus | (estop_ ? lynx::kStatusFlagEstop : 0u);
   for (std::size_t i = 0; i < wheels_.size(); ++i) {
     const Wheel& w = wheels_[i];
     if (w.silent) continue;

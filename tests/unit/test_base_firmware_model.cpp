@@ -258,19 +258,19 @@ TEST(BaseFirmwareModel, EstopStopsWheelsAndIsReported) {
   BaseFirmwareModel m{BaseModelConfig{}};
   Seen s;
   run(m, s, 0.0, 0.5, {1.0, 1.0, 1.0, 1.0}, true);
-  EXPECT_EQ(s.status_flags[0] & lynx::kStatusFlagEstopped, 0u);
+  EXPECT_EQ(s.status_flags[0] & lynx::kStatusFlagEstop, 0u);
   m.set_estop(true);
   Seen e;
   run(m, e, 0.501, 1.5, {1.0, 1.0, 1.0, 1.0}, true);  // the host keeps demanding
   for (std::size_t w = 0; w < 4; ++w) {
-    EXPECT_NE(e.status_flags[w] & lynx::kStatusFlagEstopped, 0u) << w;
+    EXPECT_NE(e.status_flags[w] & lynx::kStatusFlagEstop, 0u) << w;
     EXPECT_LT(std::fabs(m.wheel_speed(w)), 1e-4) << w;
     EXPECT_DOUBLE_EQ(m.demand(w), 0.0) << w;
   }
   m.set_estop(false);
   Seen r;
   run(m, r, 1.501, 1.7);  // no new demand: released, but it does not restart by itself
-  EXPECT_EQ(r.status_flags[0] & lynx::kStatusFlagEstopped, 0u);
+  EXPECT_EQ(r.status_flags[0] & lynx::kStatusFlagEstop, 0u);
   EXPECT_DOUBLE_EQ(m.demand(0), 0.0);
   EXPECT_LT(std::fabs(m.wheel_speed(0)), 1e-5);
 }

@@ -49,7 +49,7 @@ TEST(Lynx, FeedbackBytes) {
 }
 
 TEST(Lynx, StatusIntegerAndFloatBytes) {
-  const can::Frame s = lynx::encode_status_integer(104, lynx::StatusIndex::StatusFlags, lynx::kStatusFlagEstopped);
+  const can::Frame s = lynx::encode_status_integer(104, lynx::StatusIndex::StatusFlags, lynx::kStatusFlagEstop);
   EXPECT_EQ(s.can_id, 0x803800E8u);
   EXPECT_EQ(s.len, 5);
   EXPECT_EQ(s.data, (std::array<std::uint8_t, 8>{0x04, 0x10, 0x00, 0x00, 0x00, 0, 0, 0}));
@@ -190,7 +190,7 @@ TEST(Lynx, A300NodesAndDirections) {
 }
 
 TEST(Lynx, StatusFlagBits) {
-  EXPECT_EQ(lynx::kStatusFlagEstopped, 0x10u);  // STATUS_FLAG_ESTOPPED = 4 is a bit number
+  EXPECT_EQ(lynx::kStatusFlagEstop, 0x10u);  // STATUS_FLAG_ESTOPPED = 4 is a bit number
   EXPECT_EQ(lynx::kStatusFlagAdcCalibrated, 0x01u);
   EXPECT_EQ(lynx::kStatusFlagFocEnabled, 0x02u);
 }

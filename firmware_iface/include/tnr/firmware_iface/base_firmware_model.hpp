@@ -10,7 +10,7 @@
 // - Lynx streams, per node and period, feedback indices Current, Voltage, Velocity, Travel and
 //   status indices 0..6; velocity and travel in the node's own sense (forward x direction).
 //   Status flags are kStatusFlagAdcCalibrated | kStatusFlagFocEnabled, plus
-//   kStatusFlagEstopped (bit 4, LynxStatus.msg) while the e-stop is engaged.
+//   kStatusFlagEstop (bit 4, LynxStatus.msg) while the e-stop is engaged.
 // - Puma devices boot in voltage mode with the power flag set; SPD_SET drives the wheel only in
 //   speed mode (entered by a DLC-0 SpeedEnable), as a TI/Jaguar controller ignores the setpoint
 //   of a mode it is not in. Puma values carry no direction sign (PROTOCOLS.md lists none).

@@ -25,25 +25,23 @@ enum class StatusIndex : std::uint8_t {
   Version = 0, MotorTemperature = 1, McuTemperature = 2, PcbTemperature = 3,
   StatusFlags = 4, WarningFlags = 5, ErrorFlags = 6,
 };
-// The e-stop as the base reports it: bit 0 of the StatusFlags word. ASSUMED: lynx_motor_driver
-// publishes the flags word without naming its bits (PROTOCOLS.md 2.3 gives none); the driver and
-// the firmware model agree on this bit, and it must be checked on hardware.
-inline constexpr std::uint32_t kStatusFlagEstop = 1u << 0;
-
 // Status indices 0 and 4..6 carry a u32; the others a float32.
 constexpr bool status_is_integer(StatusIndex i) noexcept {
   return i == StatusIndex::Version || i == StatusIndex::StatusFlags || i == StatusIndex::WarningFlags ||
          i == StatusIndex::ErrorFlags;
 }
 
-// Status flag bits (status index 4). PROTOCOLS.md 2.3 lists the index but not the bits; these
-// are clearpath_motor_msgs LynxStatus.msg (STATUS_FLAG_* are bit numbers), and
-// lynx_motor_driver.cpp sets `stopped = status_flags & (1 << STATUS_FLAG_ESTOPPED)`.
+// Status flag bits (status index 4), shared by the driver and the firmware model. PROTOCOLS.md
+// 2.3 lists the index but not the bits; these are clearpath_motor_msgs LynxStatus.msg
+// (STATUS_FLAG_* are bit numbers: ADC_CALIBRATED 0, FOC_ENABLED 1, CALIBRATION_REQUESTED 2,
+// CALIBRATION_CANCELLED 3, ESTOPPED 4), and lynx_motor_driver.cpp sets
+// `stopped = status_flags & (1 << STATUS_FLAG_ESTOPPED)`. So the e-stop is bit 4, not bit 0:
+// bit 0 (ADC calibrated) is set on a healthy node. Still to be confirmed on hardware.
 inline constexpr std::uint32_t kStatusFlagAdcCalibrated = 1u << 0;
 inline constexpr std::uint32_t kStatusFlagFocEnabled = 1u << 1;
 inline constexpr std::uint32_t kStatusFlagCalibrationRequested = 1u << 2;
 inline constexpr std::uint32_t kStatusFlagCalibrationCancelled = 1u << 3;
-inline constexpr std::uint32_t kStatusFlagEstopped = 1u << 4;  // hardware stop engaged
+inline constexpr std::uint32_t kStatusFlagEstop = 1u << 4;  // hardware stop engaged
 // Error flag bit 0 (LynxStatus.msg ERROR_FLAG_NOT_CALIBRATED); other error bits are reported
 // as a raw mask.
 inline constexpr std::uint32_t kErrorFlagNotCalibrated = 1u << 0;
