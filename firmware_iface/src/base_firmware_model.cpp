@@ -33,6 +33,7 @@ BaseModelConfig sanitised(BaseModelConfig c) noexcept {
   if (!(c.max_wheel_rad_s > 0) || !std::isfinite(c.max_wheel_rad_s)) c.max_wheel_rad_s = d.max_wheel_rad_s;
   if (!(c.command_timeout_s > 0)) c.command_timeout_s = d.command_timeout_s;
   if (!(c.gear_ratio > 0) || !std::isfinite(c.gear_ratio)) c.gear_ratio = d.gear_ratio;
+  for (int& dir : c.puma_directions) dir = dir < 0 ? -1 : +1;
   return c;
 }
 
@@ -235,7 +236,7 @@ void BaseFirmwareModel::receive_puma(const can::Frame& frame, double now_s) noex
     case puma::Id::SpeedSet:
       r.speed_set = static_cast<std::int32_t>(load_le32(p));
       if (estop_) return;
-      w.demand = puma::motor_rpm_to_wheel_rad_s(d.value, config_.gear_ratio);
+      w.demand = puma::motor_rpm_to_wheel_rad_s(d.value, config_.gear_ratio) * config_.puma_directions[wheel];
       w.last_demand_s = now_s;
       w.timed_out = false;
       return;
@@ -261,12 +262,13 @@ void BaseFirmwareModel::reply_puma(std::size_t wheel, puma::Id id) noexcept {
   const PumaRegisters& r = w.puma;
   const std::uint8_t dev = config_.puma_devices[wheel];
   const double gear = config_.gear_ratio;
-  const double duty = std::clamp(w.speed / config_.max_wheel_rad_s, -1.0, 1.0);
+  const double dir = config_.puma_directions[wheel];
+  const double duty = std::clamp(dir * w.speed / config_.max_wheel_rad_s, -1.0, 1.0);
   const double bus_v = estop_ ? 0.0 : config_.bus_voltage_v;
   using puma::Id;
   switch (id) {
-    case Id::StatusSpeed: push(puma::encode_16_16(id, dev, puma::wheel_rad_s_to_motor_rpm(w.speed, gear))); return;
-    case Id::StatusPosition: push(puma::encode_16_16(id, dev, w.travel * gear / kTwoPi)); return;
+    case Id::StatusSpeed: push(puma::encode_16_16(id, dev, puma::wheel_rad_s_to_motor_rpm(w.speed * dir, gear))); return;
+    case Id::StatusPosition: push(puma::encode_16_16(id, dev, w.travel * dir * gear / kTwoPi)); return;
     case Id::StatusBusVoltage: push(puma::encode_8_8(id, dev, bus_v)); return;
     case Id::StatusCurrent: push(puma::encode_8_8(id, dev, current_of(w.speed))); return;
     case Id::StatusTemperature: push(puma::encode_8_8(id, dev, kMotorTemperatureC)); return;

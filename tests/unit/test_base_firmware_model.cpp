@@ -461,6 +461,32 @@ TEST(BaseFirmwareModelPuma, FaultBitsEstopAndSilence) {
   EXPECT_FALSE(read(m, puma::Id::StatusSpeed, 4, 0.03, d));
 }
 
+TEST(BaseFirmwareModelPuma, DirectionSigns) {
+  // Devices 4 and 5 (FR, RR) have direction -1: a positive setpoint turns them backwards, and
+  // their speed and position read back in their own sense.
+  const BaseModelConfig c = puma_config();
+  BaseFirmwareModel m{c};
+  double t = 0.0;
+  for (std::uint8_t dev : c.puma_devices) {
+    for (const auto& f : puma::startup_sequence(dev, {})) m.receive(f, t);
+  }
+  const double rpm = puma::wheel_rad_s_to_motor_rpm(1.0, c.gear_ratio);
+  for (int k = 0; k < 50; ++k) {
+    for (std::uint8_t dev : c.puma_devices) m.receive(puma::encode_speed_set(dev, rpm), t);
+    m.advance(t += 0.02);
+  }
+  EXPECT_NEAR(m.demand(0), 1.0, 1e-6);
+  EXPECT_NEAR(m.demand(1), 1.0, 1e-6);
+  EXPECT_NEAR(m.demand(2), -1.0, 1e-6);
+  EXPECT_NEAR(m.demand(3), -1.0, 1e-6);
+  EXPECT_LT(m.wheel_travel(3), -0.9);
+  puma::Decoded d;
+  ASSERT_TRUE(read(m, puma::Id::StatusSpeed, 5, t, d));
+  EXPECT_NEAR(d.value, rpm, 0.01);  // the device's own sense: what it was told
+  ASSERT_TRUE(read(m, puma::Id::StatusPosition, 5, t, d));
+  EXPECT_NEAR(puma::motor_rev_to_wheel_rad(d.value, c.gear_ratio) * c.puma_directions[3], m.wheel_travel(3), 1e-3);
+}
+
 TEST(BaseFirmwareModelPuma, FaultedWheelDoesNotDrive) {
   const BaseModelConfig c = puma_config();
   BaseFirmwareModel m{c};

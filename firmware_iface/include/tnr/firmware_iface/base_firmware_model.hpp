@@ -13,7 +13,8 @@
 //   kStatusFlagEstop (bit 4, LynxStatus.msg) while the e-stop is engaged.
 // - Puma devices boot in voltage mode with the power flag set; SPD_SET drives the wheel only in
 //   speed mode (entered by a DLC-0 SpeedEnable), as a TI/Jaguar controller ignores the setpoint
-//   of a mode it is not in. Puma values carry no direction sign (PROTOCOLS.md lists none).
+//   of a mode it is not in. Puma speed, setpoint and position are in the device's own sense
+//   (forward x puma_directions[wheel]), like Lynx.
 // - E-stop: every target is 0 and demands are ignored while engaged. Lynx reports it in the
 //   status flags; Puma has no e-stop indication, so the model reports the cut motor power as
 //   bus voltage 0 and kFaultBusVoltage (INF).
@@ -47,6 +48,9 @@ struct BaseModelConfig {
   std::uint16_t encoder_lines = 1024;   // Puma
   // Lynx: the four A300 nodes (RL FL FR RR); Puma: devices 2..5 in that order.
   std::array<std::uint8_t, 4> puma_devices = {2, 3, 4, 5};
+  // Puma values are in each controller's own sense too: upstream multi_puma_node applies
+  // joint_directions as gear_ratio x direction. Wheel forward = value x direction.
+  std::array<int, 4> puma_directions = {+1, +1, -1, -1};
 };
 
 class BaseFirmwareModel {
