@@ -33,6 +33,13 @@ int nibble(char c) noexcept {
 
 bool is_blank(char c) noexcept { return c == ' ' || c == '\t'; }
 
+// What Linux accepts in an interface name (dev_valid_name): no space, '/' or ':'. Control
+// characters are refused too, so a parsed name can always be written back.
+bool interface_char(char c) noexcept {
+  const auto u = static_cast<unsigned char>(c);
+  return u > ' ' && u != 0x7F && c != '/' && c != ':';
+}
+
 LineStatus malformed(const char** why, const char* what) noexcept {
   if (why != nullptr) *why = what;
   return LineStatus::Malformed;
@@ -184,6 +191,9 @@ LineStatus parse_line(std::string_view text, Line& out, const char** why) noexce
   if (i == interface_at) return malformed(why, "no interface name");
   if (i - interface_at > kMaxInterfaceLength) return malformed(why, "an interface name longer than 15 characters");
   const std::string_view interface = text.substr(interface_at, i - interface_at);
+  for (const char c : interface) {
+    if (!interface_char(c)) return malformed(why, "an interface name with a control character, '/' or ':'");
+  }
   const std::size_t before_frame = i;
   while (i < text.size() && is_blank(text[i])) ++i;
   if (i == before_frame || i == text.size()) return malformed(why, "no frame after the interface name");
@@ -207,7 +217,7 @@ std::size_t format_line(const fw::can::Frame& f, LogTime time, std::string_view 
   if (fraction_digits != 6 && fraction_digits != 9) return 0;
   if (interface.empty() || interface.size() > kMaxInterfaceLength) return 0;
   for (const char c : interface) {
-    if (is_blank(c) || c == '\n' || c == '\r' || c == '\0') return 0;
+    if (!interface_char(c)) return 0;
   }
   if (out.size() < kMaxFormattedLength) return 0;  // the longest line always fits: no per-field checks
 

@@ -171,6 +171,11 @@ TEST(CandumpParse, MalformedLinesSayWhy) {
   Line l;
   const std::string with_nul("(1700000000.123456) can0 123#01\0" "02", 34);
   EXPECT_EQ(candump::parse_line(with_nul, l), LineStatus::Malformed);
+  // Found by fuzz_candump_parser: a name the writer cannot write back is refused on reading too.
+  const std::string nul_name("(1700000000.123456) vca\0\0 02020482#F964F202", 44);
+  EXPECT_EQ(candump::parse_line(nul_name, l), LineStatus::Malformed);
+  EXPECT_EQ(candump::parse_line("(1700000000.123456) can/0 123#01", l), LineStatus::Malformed);
+  EXPECT_EQ(candump::parse_line("(1700000000.123456) can:0 123#01", l), LineStatus::Malformed);
 }
 
 TEST(CandumpFormat, WritesExactlyWhatCandumpWrites) {
@@ -205,6 +210,7 @@ TEST(CandumpFormat, WritesExactlyWhatCandumpWrites) {
   std::array<char, candump::kMaxFormattedLength> buf{};
   EXPECT_EQ(candump::format_line(puma, {}, "", buf), 0u);
   EXPECT_EQ(candump::format_line(puma, {}, "can 0", buf), 0u);
+  EXPECT_EQ(candump::format_line(puma, {}, std::string_view("can\0", 4), buf), 0u);
   EXPECT_EQ(candump::format_line(puma, {}, "abcdefghijklmnop", buf), 0u);
   EXPECT_EQ(candump::format_line(puma, {}, "can0", buf, 3), 0u);
   EXPECT_EQ(candump::format_line(puma, {}, "can0", std::span<char>(buf.data(), 10)), 0u);
