@@ -16,6 +16,7 @@ add_library(tnr_drivers
   src/base_kinematics.cpp
   src/wheel_odometry.cpp
   src/base_driver.cpp
+  src/sim_can_bus.cpp
 )
 add_library(tnr::drivers ALIAS tnr_drivers)
 target_include_directories(tnr_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

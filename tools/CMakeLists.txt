@@ -1,6 +1,6 @@
 # Executables: `tnr`, one CLI with git-style subcommands.
 # The wiring from config files to driver and algorithm settings, shared with the tests.
-add_library(tnr_wiring STATIC tnr/lidar_settings.cpp)
+add_library(tnr_wiring STATIC tnr/lidar_settings.cpp tnr/base_settings.cpp)
 target_include_directories(tnr_wiring PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tnr_wiring PUBLIC tnr::drivers tnr::config PRIVATE Boost::headers)
 
@@ -12,6 +12,7 @@ add_executable(tnr
   tnr/cmd_decode.cpp
   tnr/cmd_record.cpp
   tnr/cmd_demo.cpp
+  tnr/base_bus.cpp
   tnr/cmd_odom.cpp
   tnr/cmd_base.cpp
   tnr/cmd_base_record.cpp

@@ -108,6 +108,22 @@ std::filesystem::path Section::path_to(std::string_view key, std::optional<std::
   return std::filesystem::path(file_).parent_path() / p;
 }
 
+std::vector<std::int64_t> Section::integer_list(std::string_view key, std::size_t count, std::int64_t lo,
+                                               std::int64_t hi) {
+  const YAML::Node n = lookup(key);
+  const std::string expected = "expected a list of " + std::to_string(count) + " integers in [" +
+                               std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  if (!n.IsDefined() || !n.IsSequence() || n.size() != count) error(key, expected + ", got " + describe(n));
+  std::vector<std::int64_t> out;
+  for (std::size_t i = 0; i < count; ++i) {
+    long long v = 0;
+    if (!n[i].IsScalar() || !YAML::convert<long long>::decode(n[i], v) || v < lo || v > hi)
+      error(key, expected + ", got " + describe(n[i]) + " at position " + std::to_string(i));
+    out.push_back(v);
+  }
+  return out;
+}
+
 Section Section::child(std::string_view key) {
   const YAML::Node n = lookup(key);
   if (!n.IsDefined()) error(key, "missing; expected a mapping");

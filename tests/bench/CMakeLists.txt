@@ -4,3 +4,6 @@ add_executable(bench_hdl32e_decode bench_hdl32e_decode.cpp)
 target_link_libraries(bench_hdl32e_decode PRIVATE tnr::drivers benchmark::benchmark)
 target_compile_definitions(bench_hdl32e_decode PRIVATE
   TNR_MONTEREY_PCAP="${TNR_TEST_DATA_DIR}/kitware-veloview-monterey/monterey-first-100-packets.pcap")
+
+add_executable(bench_base_odometry bench_base_odometry.cpp)
+target_link_libraries(bench_base_odometry PRIVATE tnr::drivers benchmark::benchmark)

@@ -1,5 +1,137 @@
-// placeholder: being written (tnr odom)
+// tnr odom SOURCE [--protocol lynx|puma] [--wheel-radius R] [--track W] [--json]
+// Replays a base log through the same driver code the robot runs and prints the odometry.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "tnr/base_bus.hpp"
 #include "tnr/cli_support.hpp"
+#include "tnr/config/config_file.hpp"
+
 namespace tnr::tools {
-void add_odom_command(CLI::App&, CommandList&) {}
+namespace {
+
+struct OdomOptions {
+  std::string source;
+  std::string protocol;
+  std::string config;
+  std::optional<double> wheel_radius, track, track_multiplier;
+  bool json = false;
+};
+
+int run_odom(const OdomOptions& o) {
+  const char* name = "odom";
+  BaseSettings settings;
+  try {
+    settings = load_base_settings(config_path(o.config, base_config_for(o.protocol).c_str()));
+  } catch (const config::ConfigError& e) {
+    return fail(name, kExitUsage, e.what());
+  }
+  if (!o.protocol.empty() && (o.protocol == "puma") != (settings.driver.protocol == fw::BaseProtocol::Puma))
+    return fail(name, kExitUsage, "--protocol " + o.protocol + " contradicts " + settings.file.string());
+  if (o.wheel_radius) settings.driver.geometry.wheel_radius_m = *o.wheel_radius;
+  if (o.track) settings.driver.geometry.track_m = *o.track;
+  if (o.track_multiplier) settings.driver.geometry.track_multiplier = *o.track_multiplier;
+  if (o.source.rfind("can://", 0) == 0 || o.source.rfind("sim://", 0) == 0)
+    return fail(name, kExitUsage, "odom reads a base log (candump://FILE); record one with tnr base record");
+
+  drivers::CanOpenResult opened = open_base_bus(o.source, settings, 0.0);
+  if (!opened.bus) return fail(name, opened.bad_input ? kExitUsage : kExitRuntime, opened.error);
+  drivers::CanBus& bus = *opened.bus;
+
+  // The driver runs as on the robot, on the log's clock: its watchdogs tick every control
+  // period, so a node that went silent in the log shows up as a fault here too.
+  drivers::BaseDriver driver(settings.driver);
+  std::array<fw::can::Frame, drivers::BaseDriver::kMaxFramesPerTick> scratch{};
+  const double period = 1.0 / settings.driver.demand_hz;
+  drivers::TimedFrame f;
+  bool started = false, resumed = false;
+  double first = 0, last = 0, next_tick = 0;
+  std::uint32_t faults_seen = 0;
+  for (;;) {
+    const drivers::CanReadStatus st = bus.read(f, std::chrono::milliseconds(0));
+    if (st == drivers::CanReadStatus::Timeout) continue;
+    if (st != drivers::CanReadStatus::Frame) {
+      if (st == drivers::CanReadStatus::Error) return fail(name, kExitRuntime, std::string(bus.message()));
+      break;
+    }
+    if (!started) {
+      started = true;
+      first = next_tick = f.stamp_s;
+    }
+    last = f.stamp_s;
+    while (next_tick <= f.stamp_s) {
+      // Running starts once every controller has reported, as on the robot; from then on
+      // every fault the watchdogs raise is one the robot would have stopped for.
+      if (!resumed) resumed = driver.resume(next_tick) == drivers::ResumeStatus::Running;
+      if (resumed) {
+        driver.tick(next_tick, scratch);
+        faults_seen |= driver.status().faults;
+      }
+      next_tick += period;
+    }
+    driver.on_frame(f.frame, f.stamp_s);
+    if (resumed) faults_seen |= driver.status().faults;
+  }
+  if (!started) return fail(name, kExitUsage, "the log holds no frame: " + o.source);
+
+  const auto& odom = driver.odometry();
+  const auto& st = driver.status();
+  std::array<char, 128> buf{};
+  if (o.json) {
+    nlohmann::json j;
+    j["final"] = {{"x", odom.pose().x}, {"y", odom.pose().y}, {"yaw", odom.pose().yaw}};
+    j["updates"] = odom.updates();
+    nlohmann::json faults = nlohmann::json::array();
+    for (std::uint32_t bit = 1; bit != 0 && bit <= drivers::kFaultController; bit <<= 1)
+      if (faults_seen & bit) faults.push_back(drivers::describe_faults(bit, buf));
+    j["faults"] = faults;
+    j["distance_m"] = odom.distance_m();
+    const auto& P = odom.covariance();
+    j["covariance"] = {{P(0, 0), P(0, 1), P(0, 2)}, {P(1, 0), P(1, 1), P(1, 2)}, {P(2, 0), P(2, 1), P(2, 2)}};
+    j["frames"] = st.frames;
+    j["ignored"] = st.ignored;
+    j["wrong_length"] = st.wrong_length;
+    j["unknown_index"] = st.unknown_index;
+    j["malformed_lines"] = bus.counters().malformed;
+    j["error_frames"] = bus.counters().error_frames;
+    j["bus_off_events"] = st.bus_off_events;
+    j["duration_s"] = last - first;
+    j["protocol"] = settings.driver.protocol == fw::BaseProtocol::Lynx ? "lynx" : "puma";
+    std::cout << j.dump() << '\n';
+  } else {
+    std::printf("odometry over %.2f s, %llu updates, %.3f m travelled\n", last - first,
+                static_cast<unsigned long long>(odom.updates()), odom.distance_m());
+    std::printf("final pose: x %.4f m, y %.4f m, yaw %.4f rad (sd x %.3f m, y %.3f m, yaw %.4f rad)\n",
+                odom.pose().x, odom.pose().y, odom.pose().yaw, std::sqrt(odom.covariance()(0, 0)),
+                std::sqrt(odom.covariance()(1, 1)), std::sqrt(odom.covariance()(2, 2)));
+    std::printf("faults seen: %s; frames %llu, ignored %llu, wrong length %llu, malformed lines %llu\n",
+                drivers::describe_faults(faults_seen, buf), static_cast<unsigned long long>(st.frames),
+                static_cast<unsigned long long>(st.ignored), static_cast<unsigned long long>(st.wrong_length),
+                static_cast<unsigned long long>(bus.counters().malformed));
+  }
+  if (!bus.message().empty()) std::cerr << "tnr odom: warning: " << bus.message() << '\n';
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_odom_command(CLI::App& root, CommandList& commands) {
+  auto o = std::make_shared<OdomOptions>();
+  CLI::App* app = root.add_subcommand("odom", "Wheel odometry from a base log (candump://FILE)");
+  app->add_option("source", o->source, "Base log: candump://FILE or FILE (can-utils candump -l format)")->required();
+  app->add_option("--protocol", o->protocol, "lynx (Husky A300, default) or puma (A200 motor bus)")
+      ->check(CLI::IsMember({"lynx", "puma"}));
+  app->add_option("--config", o->config, "Base settings YAML (default: config/husky_a300.yaml or husky_a200.yaml)");
+  app->add_option("--wheel-radius", o->wheel_radius, "Wheel radius, m")->check(CLI::Range(0.01, 2.0));
+  app->add_option("--track", o->track, "Track (distance between left and right wheels), m")->check(CLI::Range(0.05, 5.0));
+  app->add_option("--track-multiplier", o->track_multiplier, "Skid-steer effective track / track")
+      ->check(CLI::Range(0.5, 5.0));
+  app->add_flag("--json", o->json, "Print one JSON object");
+  commands.push_back({app, [o] { return run_odom(*o); }});
+}
+
 }  // namespace tnr::tools

@@ -17,6 +17,7 @@
 #include <string>
 
 #include "tnr/cli_support.hpp"
+#include "tnr/stop_signals.hpp"
 #include "tnr/drivers/lidar_source.hpp"
 #include "tnr/drivers/pcap_writer.hpp"
 #include "tnr/drivers/udp_source.hpp"
@@ -36,34 +37,6 @@ struct RecordOptions {
   double seconds = 0;  // 0 = until Ctrl-C (live) or the end (capture)
   double speed = 0;    // capture replay speed; 0 = as fast as possible
   bool json = false;
-};
-
-// SIGINT and SIGTERM are blocked while recording and polled between reads, so no handler and
-// no global flag are needed: a stop request is noticed within one kPollPeriod and the file is
-// closed properly. The previous signal mask comes back on destruction.
-class StopSignals {
- public:
-  StopSignals() {
-    sigemptyset(&set_);
-    sigaddset(&set_, SIGINT);
-    sigaddset(&set_, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &set_, &previous_);
-  }
-  ~StopSignals() {
-    while (requested()) {
-    }  // consume what arrived after the last poll: the recording has ended anyway
-    pthread_sigmask(SIG_SETMASK, &previous_, nullptr);
-  }
-  StopSignals(const StopSignals&) = delete;
-  StopSignals& operator=(const StopSignals&) = delete;
-  bool requested() {
-    const timespec now{0, 0};
-    return sigtimedwait(&set_, nullptr, &now) > 0;
-  }
-
- private:
-  sigset_t set_{};
-  sigset_t previous_{};
 };
 
 struct Tally {

@@ -47,6 +47,9 @@ class Section {
   // A file path, resolved relative to the folder of the file being read.
   std::filesystem::path path_to(std::string_view key, std::optional<std::string> fallback);
 
+  // A required list of exactly `count` integers, each in [lo, hi].
+  std::vector<std::int64_t> integer_list(std::string_view key, std::size_t count, std::int64_t lo, std::int64_t hi);
+
   Section child(std::string_view key);  // a required nested mapping
   std::optional<Section> optional_child(std::string_view key);
   std::vector<Section> list(std::string_view key);  // a required sequence of mappings
