@@ -7,14 +7,18 @@ TNR_WITH_FUZZ=1 source scripts/setup.sh
 seconds=${1:-60}
 CXX=clang++-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTNR_BUILD_FUZZERS=ON \
   -DTNR_BUILD_TESTS=OFF -DTNR_BUILD_BENCHMARKS=OFF >/dev/null
-cmake --build build-fuzz -j"$(nproc)" --target fuzz_packet_decoder fuzz_pcap_reader
+targets=(fuzz_packet_decoder fuzz_pcap_reader fuzz_can_decoders fuzz_candump_parser)
+cmake --build build-fuzz -j"$(nproc)" --target "${targets[@]}"
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 # Seed corpora: the real captures and packets from tests/data.
-mkdir -p "$work/pcap" "$work/packet"
+mkdir -p "$work/pcap" "$work/packet" "$work/can" "$work/candump"
 cp tests/data/*/*.pcap "$work/pcap/"
 printf '\000' | cat - tests/data/foxglove-velodyne-cloud/HDL32E_PACKET1.derived.bin > "$work/packet/foxglove"
 export ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1
 build-fuzz/tests/fuzz/fuzz_packet_decoder -max_total_time="$seconds" -max_len=8192 -print_final_stats=1 "$work/packet" 2>&1 | tail -5
 build-fuzz/tests/fuzz/fuzz_pcap_reader -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=4096 -print_final_stats=1 "$work/pcap" 2>&1 | tail -5
-echo "fuzz: both targets ran ${seconds} s each without a crash"
+printf '(1700000000.123456) vcan0 02020482#F964F202\n(1700000000.200000) can0 003035E5#0000803F\n' > "$work/candump/seed"
+build-fuzz/tests/fuzz/fuzz_can_decoders -max_total_time="$seconds" -max_len=4096 -print_final_stats=1 "$work/can" 2>&1 | tail -5
+build-fuzz/tests/fuzz/fuzz_candump_parser -max_total_time="$seconds" -max_len=4096 -print_final_stats=1 "$work/candump" 2>&1 | tail -5
+echo "fuzz: ${#targets[@]} targets ran ${seconds} s each without a crash"
