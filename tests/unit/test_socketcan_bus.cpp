@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <thread>
@@ -38,7 +39,7 @@ Frame frame(std::uint32_t can_id, std::vector<std::uint8_t> bytes = {}) {
   Frame f;
   f.can_id = can_id;
   f.len = static_cast<std::uint8_t>(bytes.size());
-  std::memcpy(f.data.data(), bytes.data(), bytes.size());
+  if (!bytes.empty()) std::memcpy(f.data.data(), bytes.data(), bytes.size());
   return f;
 }
 
@@ -117,6 +118,8 @@ TEST(SocketCanBus, FramesArriveIdenticalStampedAndInOrderAcrossThreadsWithoutAll
   const std::uint64_t allocated = allocations.count();
   sender.join();
   const double after = utc_now_s();
+  std::printf("[          ] %zu frames through the socketpair in %.1f ms (%.0f frames/s, writer retrying on a full buffer)\n",
+              n, (after - before) * 1e3, static_cast<double>(n) / (after - before));
 
   EXPECT_TRUE(sender_ok);
   EXPECT_EQ(allocated, 0u);
@@ -229,13 +232,17 @@ TEST(SocketCanBus, WriteToAPeerThatDoesNotReadFailsFastAndIsCounted) {
   constexpr int kTries = 20000;
   int accepted = 0;
   double worst_us = 0;
+  Frame f = frame(kEff, {1, 2, 3, 4, 5, 6, 7, 8});
   const auto start = Clock::now();
+  test::AllocationCounter allocations;
   for (int i = 0; i < kTries; ++i) {
+    f.can_id = kEff | static_cast<std::uint32_t>(i);
     const auto t0 = Clock::now();
-    if (p.writer->write(frame(kEff | static_cast<std::uint32_t>(i), {1, 2, 3, 4, 5, 6, 7, 8}))) ++accepted;
+    if (p.writer->write(f)) ++accepted;
     worst_us = std::max(worst_us, std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
   }
   const double total_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  EXPECT_EQ(allocations.count(), 0u);  // failing writes included
   const CanBusCounters& c = p.writer->counters();
   EXPECT_GT(accepted, 0);
   EXPECT_GT(c.write_failures, 0u);

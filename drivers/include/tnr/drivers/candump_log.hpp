@@ -59,7 +59,7 @@ LineStatus parse_line(std::string_view text, Line& out, const char** why = nullp
 
 // Writes one line with its "\n" into `out`, exactly as candump -l does (uppercase hex, %010
 // seconds, 6 fraction digits; 9 keeps nanoseconds). Returns the length, or 0 when `out` is
-// shorter than the line, the interface is empty, longer than 15 or holds a space, a control
+// shorter than kMaxFormattedLength (so no field needs its own check), the interface is empty, longer than 15 or holds a space, a control
 // character, '/' or ':' (what Linux refuses; the parser refuses the same), or fraction_digits
 // is not 6 or 9.
 std::size_t format_line(const fw::can::Frame& frame, LogTime time, std::string_view interface, std::span<char> out,

@@ -52,7 +52,8 @@ class SocketCanBus final : public CanBus {
   // Waits up to `timeout` for a frame that passes the filters. stamp_s = the kernel's receive
   // time (UTC s), or the host clock at read time where the descriptor gives none. A record
   // that is not 16 bytes is counted in counters().malformed and skipped. EndOfStream = the
-  // peer closed; Error = the descriptor failed (message()), e.g. the interface went down.
+  // peer closed; Error = the descriptor failed (message()), e.g. the interface went down
+  // (ENETDOWN): nothing is latched, so the next read() waits again once the link is back.
   CanReadStatus read(TimedFrame& out, std::chrono::milliseconds timeout) noexcept override;
   // Never blocks: a full transmit queue (EAGAIN, ENOBUFS) or a down bus counts a write failure
   // and returns false, so a control loop keeps its period whatever the bus does.
