@@ -112,7 +112,8 @@ TEST(TnrOdom, BadLinesAndFramesAreCountedNotFatal) {
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["malformed_lines"], 1);
   EXPECT_EQ(j["wrong_length"], 1);
-  EXPECT_EQ(j["ignored"], 1);
+  EXPECT_EQ(j["ignored"], 0);  // other ids never reach the driver: the bus filters them as the kernel would
+  EXPECT_EQ(j["frames"], 4 * 26 + 1);
   EXPECT_NE(r.err.find("line 2"), std::string::npos) << r.err;
   EXPECT_NEAR(j["final"]["x"].get<double>(), 4.0 * 0.5 * kRadius, 1e-4);
 }

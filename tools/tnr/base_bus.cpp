@@ -1,14 +1,26 @@
 #include "tnr/base_bus.hpp"
 
 #include "tnr/drivers/sim_can_bus.hpp"
+#include "tnr/firmware_iface/lynx.hpp"
+#include "tnr/firmware_iface/puma.hpp"
 
 namespace tnr::tools {
 
 drivers::CanBusOptions base_bus_options(const BaseSettings& settings) {
+  // Exactly the ids the driver reads, as kernel filters (extended data frames: EFF and RTR
+  // are in the mask); error frames come through their own filter.
   drivers::CanBusOptions o;
-  // Extended frames only (both protocols use 29-bit ids); error frames come by their own filter.
-  o.filters.push_back({fw::can::kEffFlag, fw::can::kEffFlag});
-  (void)settings;
+  constexpr std::uint32_t kExact = fw::can::kEffFlag | fw::can::kRtrFlag | fw::can::kEffMask;
+  for (const std::uint8_t node : settings.driver.nodes) {
+    if (settings.driver.protocol == fw::BaseProtocol::Lynx) {
+      for (const auto m : {fw::lynx::Message::Feedback, fw::lynx::Message::Status, fw::lynx::Message::MotorProtection})
+        o.filters.push_back({fw::can::kEffFlag | fw::lynx::make_id(m, node), kExact});
+    } else {
+      // Every STATUS-class reply of this device: the index bits (9..6) are left open.
+      constexpr std::uint32_t kIndexBits = 0xFu << 6;
+      o.filters.push_back({fw::can::kEffFlag | fw::puma::make_id(fw::puma::Id::StatusVoltageOut, node), kExact & ~kIndexBits});
+    }
+  }
   return o;
 }
 
