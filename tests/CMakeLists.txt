@@ -55,7 +55,12 @@ if(TNR_BUILD_TESTS)
     unit/test_base_driver.cpp
     unit/test_base_end_to_end.cpp)
   target_link_libraries(test_base_driver PRIVATE Threads::Threads)
-  tnr_add_test(test_cli cli/test_cli.cpp cli/test_base_cli.cpp cli/test_base_record_cli.cpp cli/test_record_cli.cpp)
+  tnr_add_test(test_sim
+    unit/test_sim_world.cpp
+    unit/test_sim_lidar.cpp
+    unit/test_sim_route.cpp)
+  target_link_libraries(test_sim PRIVATE tnr_sim)
+  tnr_add_test(test_cli cli/test_cli.cpp cli/test_sim_cli.cpp cli/test_base_cli.cpp cli/test_base_record_cli.cpp cli/test_record_cli.cpp)
 endif()
 
 if(TNR_BUILD_BENCHMARKS)

@@ -1,4 +1,5 @@
-# Executables: `tnr`, one CLI with git-style subcommands.
+# Executables: `tnr`, one CLI with git-style subcommands; the simulator library (sim/).
+add_subdirectory(sim)
 # The wiring from config files to driver and algorithm settings, shared with the tests.
 add_library(tnr_wiring STATIC tnr/lidar_settings.cpp tnr/base_settings.cpp)
 target_include_directories(tnr_wiring PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

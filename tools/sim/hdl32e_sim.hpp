@@ -1,0 +1,50 @@
+#pragma once
+// The HDL-32E simulated at the wire: the real firing pattern (32 lasers fired one by one,
+// 1.152 us apart, 46.08 us per firing sequence, 12 sequences per packet), each ray cast at its
+// own firing's time and pose (so a moving robot distorts the scan as a real one does), range
+// noise, dropouts, max range, intensity from the surface, single or dual return; the packets
+// encoded with the same firmware_iface encoders the driver decodes, plus position packets
+// (GPRMC + IMU), stamped on the capture's record clock.
+#include <cstdint>
+#include <functional>
+
+#include "geometry.hpp"
+#include "tnr/drivers/lidar_packet.hpp"
+#include "world.hpp"
+
+namespace tnr::sim {
+
+struct LidarSimConfig {
+  double rpm = 600.0;
+  double range_noise_sd_m = 0.02;  // HDL-32E: < 2 cm accuracy (1 sigma)
+  double dropout_probability = 0.005;
+  double min_range_m = 0.3, max_range_m = 100.0;
+  bool dual_return = false;
+  double start_azimuth_deg = 0.0;      // head azimuth at the start of the capture
+  std::uint32_t sensor_ip = 0xC0A801C9;  // 192.168.1.201
+  std::uint32_t dest_ip = 0xFFFFFFFF;    // broadcast, as the sensor does
+  double record_latency_s = 0.0002;    // record stamp = the packet's last firing + this
+  double position_packet_hz = 198.0;   // the real monterey capture: one per ~5.05 ms
+  std::uint64_t seed = 1;              // noise and dropouts
+};
+
+class Hdl32eSim {
+ public:
+  using PacketSink = std::function<void(const drivers::LidarPacket&)>;
+
+  Hdl32eSim(const LidarSimConfig& config, const World& world);
+  // Emits, in record-time order, every data and position packet whose last firing falls in
+  // [trajectory.start_s(), trajectory.end_s()), with the sensor where `trajectory` puts it.
+  // t is seconds on the record clock (UTC epoch seconds).
+  void run(const SensorTrajectory& trajectory, const PacketSink& sink);
+
+  std::uint64_t data_packets() const noexcept { return data_packets_; }
+  std::uint64_t position_packets() const noexcept { return position_packets_; }
+
+ private:
+  LidarSimConfig config_;
+  const World& world_;
+  std::uint64_t data_packets_ = 0, position_packets_ = 0;
+};
+
+}  // namespace tnr::sim

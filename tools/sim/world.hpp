@@ -1,0 +1,48 @@
+#pragma once
+// A synthetic world for the simulator: ground (flat or a height field), boxes, planes,
+// cylinders, spheres and moving people, built procedurally from a YAML description and a
+// seed. Same file + same seed = the same static world (moving people may differ per pass:
+// their motion has its own seed). Ray casting is what the lidar simulation needs.
+#include <Eigen/Core>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "geometry.hpp"
+
+namespace tnr::sim {
+
+struct Waypoint {
+  double x = 0, y = 0;
+};
+
+class World {
+ public:
+  // Loads config/worlds/NAME.yaml (or any path ending in .yaml). `seed` fixes the static
+  // world; `motion_seed` the people's paths. Throws config::ConfigError naming file and key.
+  static World load(const std::filesystem::path& file, std::uint64_t seed, std::uint64_t motion_seed);
+
+  // The nearest surface along the ray within [min_range, max_range] at time t (people move).
+  bool cast(const Ray& ray, double t_s, double min_range, double max_range, Hit& hit) const noexcept;
+  // Terrain height and its gradient at (x, y): places the robot (z, roll, pitch) on slopes.
+  double ground_height(double x, double y) const noexcept;
+  Eigen::Vector2d ground_gradient(double x, double y) const noexcept;
+
+  const std::string& name() const noexcept { return name_; }
+  // The route the teach pass drives, in the world frame (metres). Starts at the first point
+  // facing the second.
+  const std::vector<Waypoint>& route() const noexcept { return route_; }
+  std::size_t surface_count() const noexcept;
+
+  // Implementation detail, public for the builders in world_*.cpp.
+  struct Impl;
+  std::shared_ptr<const Impl> impl;
+
+ private:
+  std::string name_;
+  std::vector<Waypoint> route_;
+};
+
+}  // namespace tnr::sim
