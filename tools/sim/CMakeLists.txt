@@ -2,6 +2,7 @@
 add_library(tnr_sim STATIC
   world.cpp
   hdl32e_sim.cpp
+  hdl32e_position_sim.cpp
   route_sim.cpp
 )
 target_include_directories(tnr_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -5,6 +5,10 @@
 // noise, dropouts, max range, intensity from the surface, single or dual return; the packets
 // encoded with the same firmware_iface encoders the driver decodes, plus position packets
 // (GPRMC + IMU), stamped on the capture's record clock.
+//
+// Timing model (the decoder's default, hdl32e_decoder.hpp): firing sequence s of the capture
+// starts at t0 + 46.08 s us, laser j of it fires 1.152 j us later, at the head azimuth of that
+// instant; a packet's sensor timestamp (us past the hour) and record stamp mark its last firing.
 #include <cstdint>
 #include <functional>
 
@@ -24,27 +28,38 @@ struct LidarSimConfig {
   std::uint32_t sensor_ip = 0xC0A801C9;  // 192.168.1.201
   std::uint32_t dest_ip = 0xFFFFFFFF;    // broadcast, as the sensor does
   double record_latency_s = 0.0002;    // record stamp = the packet's last firing + this
-  double position_packet_hz = 198.0;   // the real monterey capture: one per ~5.05 ms
+  double position_packet_hz = 198.0;   // the real monterey capture: one per ~5.05 ms (0: none)
   std::uint64_t seed = 1;              // noise and dropouts
+  // Where the GPRMC sentence puts the world origin (Clearpath's home town); the world's x is
+  // taken as east and y as north.
+  double origin_latitude_deg = 43.4643, origin_longitude_deg = -80.5204;
 };
+
+// The nearest surface along `ray` within [min_range, max_range] at time t_s (World::cast's
+// contract). An interface, so the sensor can be tested against analytic surfaces.
+using RayCaster = std::function<bool(const Ray& ray, double t_s, double min_range, double max_range, Hit& hit)>;
 
 class Hdl32eSim {
  public:
   using PacketSink = std::function<void(const drivers::LidarPacket&)>;
 
+  // `world` must outlive the simulator.
   Hdl32eSim(const LidarSimConfig& config, const World& world);
+  Hdl32eSim(const LidarSimConfig& config, RayCaster caster);
   // Emits, in record-time order, every data and position packet whose last firing falls in
   // [trajectory.start_s(), trajectory.end_s()), with the sensor where `trajectory` puts it.
-  // t is seconds on the record clock (UTC epoch seconds).
+  // t is seconds on the record clock (UTC epoch seconds). The capture's first firing is at
+  // trajectory.start_s(); each run starts the capture afresh (same inputs, same bytes).
   void run(const SensorTrajectory& trajectory, const PacketSink& sink);
 
   std::uint64_t data_packets() const noexcept { return data_packets_; }
   std::uint64_t position_packets() const noexcept { return position_packets_; }
+  std::uint64_t rays_cast() const noexcept { return rays_; }
 
  private:
   LidarSimConfig config_;
-  const World& world_;
-  std::uint64_t data_packets_ = 0, position_packets_ = 0;
+  RayCaster caster_;
+  std::uint64_t data_packets_ = 0, position_packets_ = 0, rays_ = 0;
 };
 
 }  // namespace tnr::sim
