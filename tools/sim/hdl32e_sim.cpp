@@ -77,10 +77,15 @@ void Hdl32eSim::run(const SensorTrajectory& trajectory, const PacketSink& sink) 
   const double units_per_s = c.rpm * 600.0;  // 0.01 deg units: rpm / 60 turns x 36000
   const double start_units = c.start_azimuth_deg * 100.0;
 
-  std::array<double, 32> cos_w{}, sin_w{};
+  // Per laser: its elevation, and the head's turn between the sequence's first firing and its
+  // own (fixed at a fixed rpm), so a firing's azimuth is one angle sum, not a sin/cos each.
+  std::array<double, 32> cos_w{}, sin_w{}, cos_turn{}, sin_turn{};
   for (std::size_t j = 0; j < 32; ++j) {
     cos_w[j] = std::cos(hdl::kNominalVerticalDeg[j] * kDegToRad);
     sin_w[j] = std::sin(hdl::kNominalVerticalDeg[j] * kDegToRad);
+    const double turn = units_per_s * static_cast<double>(j) * kFiringS * (0.01 * kDegToRad);
+    cos_turn[j] = std::cos(turn);
+    sin_turn[j] = std::sin(turn);
   }
 
   const auto emit_position = [&](double t) {
@@ -128,11 +133,15 @@ void Hdl32eSim::run(const SensorTrajectory& trajectory, const PacketSink& sink) 
       block.flag = hdl::kBlockFlag;
       block.azimuth = static_cast<std::uint16_t>(static_cast<long>(std::lround(az_seq)) % 36000);
 
+      const double a_seq = az_seq * (0.01 * kDegToRad);
+      const double cos_seq = std::cos(a_seq), sin_seq = std::sin(a_seq);
       for (std::size_t j = 0; j < 32; ++j) {
         const double dt = static_cast<double>(j) * kFiringS;
         const double f = dt / kSequenceS;
-        const double a = (az_seq + units_per_s * dt) * (0.01 * kDegToRad);
-        const Eigen::Vector3d d_lidar(cos_w[j] * std::cos(a), -cos_w[j] * std::sin(a), sin_w[j]);
+        // cos/sin of (sequence azimuth + laser j's turn)
+        const double ca = cos_seq * cos_turn[j] - sin_seq * sin_turn[j];
+        const double sa = sin_seq * cos_turn[j] + cos_seq * sin_turn[j];
+        const Eigen::Vector3d d_lidar(cos_w[j] * ca, -cos_w[j] * sa, sin_w[j]);
         Ray ray;
         ray.origin = sp.origin_a + f * (sp.origin_b - sp.origin_a);
         ray.direction = ((1.0 - f) * (sp.rot_a * d_lidar) + f * (sp.rot_b * d_lidar)).normalized();
