@@ -1,9 +1,21 @@
 # The route simulator: synthetic worlds, the HDL-32E at the wire, the Husky base over CAN.
 add_library(tnr_sim STATIC
   world.cpp
+  world_primitives.cpp
+  world_ground.cpp
+  world_people.cpp
+  world_grid.cpp
+  world_build.cpp
+  world_hallway.cpp
+  world_terrace.cpp
+  world_forest.cpp
+  world_underpass.cpp
+  world_loop.cpp
   hdl32e_sim.cpp
   hdl32e_position_sim.cpp
   route_sim.cpp
 )
 target_include_directories(tnr_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tnr_sim PUBLIC tnr::drivers tnr::config Eigen3::Eigen)
+# World files named without a path are looked up here.
+target_compile_definitions(tnr_sim PRIVATE TNR_WORLDS_DIR="${TNR_CONFIG_DIR}/worlds")

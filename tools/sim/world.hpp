@@ -26,6 +26,8 @@ class World {
 
   // The nearest surface along the ray within [min_range, max_range] at time t (people move).
   bool cast(const Ray& ray, double t_s, double min_range, double max_range, Hit& hit) const noexcept;
+  // The same answer without the grid: every primitive tested (slow; the tests' reference).
+  bool cast_brute_force(const Ray& ray, double t_s, double min_range, double max_range, Hit& hit) const noexcept;
   // Terrain height and its gradient at (x, y): places the robot (z, roll, pitch) on slopes.
   double ground_height(double x, double y) const noexcept;
   Eigen::Vector2d ground_gradient(double x, double y) const noexcept;
@@ -34,7 +36,11 @@ class World {
   // The route the teach pass drives, in the world frame (metres). Starts at the first point
   // facing the second.
   const std::vector<Waypoint>& route() const noexcept { return route_; }
-  std::size_t surface_count() const noexcept;
+  std::size_t surface_count() const noexcept;  // ground (0), static primitives, people (2 each)
+  std::size_t people_count() const noexcept;
+  // Horizontal distance from (x, y) to the nearest static obstacle reaching into the robot's
+  // height band above the local ground (0.05 to 1.5 m): the route keeps >= 0.8 m of it.
+  double clearance(double x, double y) const noexcept;
 
   // Implementation detail, public for the builders in world_*.cpp.
   struct Impl;

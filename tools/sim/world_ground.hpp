@@ -1,0 +1,37 @@
+#pragma once
+// The ground of a world: flat, a ramp (flat, then a constant slope along a heading, then a
+// plateau), or gentle hills (a sum of a few plane waves). All analytic, so height and gradient
+// are exact and the ray march can take the largest step the slope bound allows.
+#include <Eigen/Core>
+#include <array>
+
+namespace tnr::sim {
+
+struct Ground {
+  enum class Type { flat, ramp, hills };
+  Type type = Type::flat;
+  double base = 0.0;  // height of the flat part / mean height of the hills
+  double reflectivity = 0.3;
+  // ramp: starts at `start` (along the heading from the origin), rises at `slope` (dz/ds)
+  // for `length` metres, then stays level.
+  double origin_x = 0, origin_y = 0, cos_h = 1, sin_h = 0, start = 0, slope = 0, length = 0;
+  // hills: height = base + sum a_i sin(kx_i x + ky_i y + phase_i)
+  struct Wave {
+    double a = 0, kx = 0, ky = 0, phase = 0;
+  };
+  std::array<Wave, 4> waves{};
+
+  double height(double x, double y) const noexcept;
+  Eigen::Vector2d gradient(double x, double y) const noexcept;
+  // Bounds used by the march: |gradient| <= lipschitz, height in [min_height, max_height].
+  double lipschitz() const noexcept;
+  double min_height() const noexcept;
+  double max_height() const noexcept;
+
+  // Nearest crossing of the surface with t in [t_min, t_max). Flat: exact; otherwise a march
+  // whose steps never skip a crossing the slope bound allows, refined by bisection to 1 mm.
+  bool cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min, double t_max, double& t,
+            Eigen::Vector3d& normal) const noexcept;
+};
+
+}  // namespace tnr::sim
