@@ -10,7 +10,4 @@ target_link_libraries(bench_base_odometry PRIVATE tnr::drivers benchmark::benchm
 
 add_executable(bench_sim_lidar bench_sim_lidar.cpp)
 target_link_libraries(bench_sim_lidar PRIVATE tnr_sim benchmark::benchmark)
-
-add_executable(bench_sim_world bench_sim_world.cpp)
-target_link_libraries(bench_sim_world PRIVATE tnr_sim benchmark::benchmark)
-target_compile_definitions(bench_sim_world PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")
+target_compile_definitions(bench_sim_lidar PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")
