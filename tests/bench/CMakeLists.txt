@@ -8,6 +8,10 @@ target_compile_definitions(bench_hdl32e_decode PRIVATE
 add_executable(bench_base_odometry bench_base_odometry.cpp)
 target_link_libraries(bench_base_odometry PRIVATE tnr::drivers benchmark::benchmark)
 
+add_executable(bench_sim_world bench_sim_world.cpp)
+target_link_libraries(bench_sim_world PRIVATE tnr_sim benchmark::benchmark)
+target_compile_definitions(bench_sim_world PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")
+
 add_executable(bench_sim_lidar bench_sim_lidar.cpp)
 target_link_libraries(bench_sim_lidar PRIVATE tnr_sim benchmark::benchmark)
 target_compile_definitions(bench_sim_lidar PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")
