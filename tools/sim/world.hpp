@@ -25,6 +25,8 @@ class World {
   static World load(const std::filesystem::path& file, std::uint64_t seed, std::uint64_t motion_seed);
 
   // The nearest surface along the ray within [min_range, max_range] at time t (people move).
+  // Surfaces are thin shells; hit.normal faces the ray's origin (the side the sensor sees:
+  // outward for a hit from outside). No allocation; safe to call from several threads.
   bool cast(const Ray& ray, double t_s, double min_range, double max_range, Hit& hit) const noexcept;
   // The same answer without the grid: every primitive tested (slow; the tests' reference).
   bool cast_brute_force(const Ray& ray, double t_s, double min_range, double max_range, Hit& hit) const noexcept;

@@ -58,7 +58,8 @@ double WorldBuilder::route_distance(const Primitive& p) const noexcept {
 }
 
 bool WorldBuilder::add(const Primitive& p, bool check) {
-  if (check && route_distance(p) < keep_clear_) return false;
+  // 1 cm of margin covers the route between two samples 0.2 m apart.
+  if (check && route_distance(p) < keep_clear_ + 0.01) return false;
   Primitive q = p;
   q.surface = static_cast<std::uint32_t>(impl_.prims.size() + 1);
   impl_.prims.push_back(q);

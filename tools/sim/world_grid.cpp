@@ -58,13 +58,20 @@ void StaticGrid::build(const std::vector<Primitive>& prims) {
   offsets.assign(counts.size(), 0);
   for (std::size_t c = 0; c + 1 < counts.size(); ++c) offsets[c + 1] = offsets[c] + counts[c];
   items.assign(offsets.back(), 0);
+  item_z.assign(offsets.back(), ZRange{0, 0});
   std::vector<std::uint32_t> fill(offsets.begin(), offsets.end() - 1);
   for (std::size_t i = 0; i < prims.size(); ++i) {
     if (!in_grid[i]) continue;
     int ix0, iy0, ix1, iy1;
-    cell_range(bounds(prims[i]), ix0, iy0, ix1, iy1);
+    const Bounds bb = bounds(prims[i]);
+    cell_range(bb, ix0, iy0, ix1, iy1);
+    const ZRange z{static_cast<float>(bb.z0 - 1e-3), static_cast<float>(bb.z1 + 1e-3)};
     for (int iy = iy0; iy <= iy1; ++iy)
-      for (int ix = ix0; ix <= ix1; ++ix) items[fill[static_cast<std::size_t>(iy) * nx + ix]++] = static_cast<std::uint32_t>(i);
+      for (int ix = ix0; ix <= ix1; ++ix) {
+        const std::uint32_t k = fill[static_cast<std::size_t>(iy) * nx + ix]++;
+        items[k] = static_cast<std::uint32_t>(i);
+        item_z[k] = z;
+      }
   }
 }
 
@@ -114,13 +121,19 @@ bool World::Impl::cast_static(const Eigen::Vector3d& o, const Eigen::Vector3d& d
   double next_x = mx ? (grid.x0 + (ix + (sx > 0 ? 1 : 0)) * grid.cell - o.x()) / d.x() : inf;
   double next_y = my ? (grid.y0 + (iy + (sy > 0 ? 1 : 0)) * grid.cell - o.y()) / d.y() : inf;
   const double step_x = mx ? grid.cell / std::abs(d.x()) : inf, step_y = my ? grid.cell / std::abs(d.y()) : inf;
+  double enter = a;
   for (;;) {
     const std::size_t c = static_cast<std::size_t>(iy) * grid.nx + ix;
+    const double exit = std::min(next_x, next_y);
+    // The ray's z span inside this cell (up to the best hit so far).
+    const double za = o.z() + enter * d.z(), zb = o.z() + std::min(exit, best) * d.z();
+    const float z_lo = static_cast<float>(std::min(za, zb)), z_hi = static_cast<float>(std::max(za, zb));
     for (std::uint32_t k = grid.offsets[c]; k < grid.offsets[c + 1]; ++k) {
+      if (grid.item_z[k].high < z_lo || grid.item_z[k].low > z_hi) continue;
       const std::uint32_t i = grid.items[k];
       if (intersect(prims[i], o, d, t_min, best, t, n)) best = t, normal = n, index = i, found = true;
     }
-    const double exit = std::min(next_x, next_y);
+    enter = exit;
     // A hit before this cell's exit cannot be beaten by anything in a later cell.
     if (best <= exit || exit >= b) break;
     if (next_x < next_y) {

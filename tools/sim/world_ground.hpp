@@ -28,10 +28,16 @@ struct Ground {
   double min_height() const noexcept;
   double max_height() const noexcept;
 
-  // Nearest crossing of the surface with t in [t_min, t_max). Flat: exact; otherwise a march
-  // whose steps never skip a crossing the slope bound allows, refined by bisection to 1 mm.
+  // Nearest crossing of the surface with t in [t_min, t_max). Flat and ramp: exact (planes);
+  // hills: a march with steps the slope and curvature bounds make safe (at least 0.2 m: a
+  // crossing shallower than that is millimetres deep on these smooth grounds), refined by
+  // regula falsi once bracketed.
   bool cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min, double t_max, double& t,
             Eigen::Vector3d& normal) const noexcept;
+
+ private:
+  bool cast_ramp(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min, double t_max, double& t,
+                 Eigen::Vector3d& normal) const noexcept;
 };
 
 }  // namespace tnr::sim

@@ -25,6 +25,12 @@ struct StaticGrid {
   double z_low = 0, z_high = 0;  // the grid primitives' z extent: rays leave it early
   std::vector<std::uint32_t> offsets;  // nx * ny + 1
   std::vector<std::uint32_t> items;
+  // Each item's z extent (widened to float-safe bounds): a ray passing a cell below a
+  // canopy or above a bench skips them without an intersection test.
+  struct ZRange {
+    float low, high;
+  };
+  std::vector<ZRange> item_z;
   std::vector<std::uint32_t> global;  // tested by every ray
 
   void build(const std::vector<Primitive>& prims);
