@@ -61,6 +61,7 @@ if(TNR_BUILD_TESTS)
     unit/test_sim_route.cpp)
   target_link_libraries(test_sim PRIVATE tnr_sim)
   tnr_add_test(test_cli cli/test_cli.cpp cli/test_sim_cli.cpp cli/test_base_cli.cpp cli/test_base_record_cli.cpp cli/test_record_cli.cpp)
+  target_link_libraries(test_cli PRIVATE tnr_sim)
 endif()
 
 if(TNR_BUILD_BENCHMARKS)

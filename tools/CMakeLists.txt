@@ -17,9 +17,10 @@ add_executable(tnr
   tnr/cmd_odom.cpp
   tnr/cmd_base.cpp
   tnr/cmd_base_record.cpp
+  tnr/cmd_sim.cpp
 )
 target_include_directories(tnr PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(tnr PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}" TNR_VERSION="${PROJECT_VERSION}"
   TNR_DEMO_CAPTURE="${PROJECT_SOURCE_DIR}/tests/data/kitware-veloview-monterey/monterey-first-100-packets.pcap")
-target_link_libraries(tnr PRIVATE tnr_wiring tnr::drivers tnr::config tnr::mapping tnr::localisation
+target_link_libraries(tnr PRIVATE tnr_sim tnr_wiring tnr::drivers tnr::config tnr::mapping tnr::localisation
   CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -15,3 +15,7 @@ target_compile_definitions(bench_sim_world PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_
 add_executable(bench_sim_lidar bench_sim_lidar.cpp)
 target_link_libraries(bench_sim_lidar PRIVATE tnr_sim benchmark::benchmark)
 target_compile_definitions(bench_sim_lidar PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")
+
+add_executable(bench_sim bench_sim.cpp)
+target_link_libraries(bench_sim PRIVATE tnr_sim benchmark::benchmark)
+target_compile_definitions(bench_sim PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")

@@ -1,1 +1,117 @@
-// placeholder: being written
+// The Husky on a simulated route, closed loop through the real base driver and the firmware
+// model: it follows the route (or the offset path), the true pose sits on the terrain, and the
+// base log's odometry (the frames as logged, through a fresh driver) follows the ground truth.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "route_sim.hpp"
+#include "tnr/drivers/base_driver.hpp"
+#include "world.hpp"
+
+using namespace tnr;
+
+namespace {
+
+sim::World load(const char* name, std::uint64_t seed = 3) {
+  return sim::World::load(std::filesystem::path(TNR_CONFIG_DIR) / "worlds" / (std::string(name) + ".yaml"), seed, seed);
+}
+
+// Distance from (x, y) to the world's route polyline, signed positive left.
+double cross_track(const sim::World& w, double x, double y) {
+  double best = 1e300, sign = 1;
+  const auto& r = w.route();
+  for (std::size_t i = 1; i < r.size(); ++i) {
+    const Eigen::Vector2d a(r[i - 1].x, r[i - 1].y), b(r[i].x, r[i].y), p(x, y);
+    const Eigen::Vector2d d = b - a;
+    const double f = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
+    const Eigen::Vector2d q = a + f * d;
+    const double dist = (p - q).norm();
+    if (dist < best) {
+      best = dist;
+      sign = (d.x() * (p - a).y() - d.y() * (p - a).x()) >= 0 ? 1 : -1;
+    }
+  }
+  return sign * best;
+}
+
+struct Logged {
+  fw::can::Frame frame;
+  double t;
+};
+
+}  // namespace
+
+TEST(RouteSim, TheTeachPassFollowsTheRouteToItsEnd) {
+  const sim::World world = load("hallway");
+  sim::RouteSimConfig c;
+  std::vector<Logged> log;
+  const auto r = sim::simulate_route(world, c, drivers::BaseDriverConfig{}, [&](const fw::can::Frame& f, double t) {
+    log.push_back({f, t});
+  });
+  ASSERT_TRUE(r.reached_end);
+  EXPECT_NEAR(r.distance_m, r.route_length_m, 0.1 * r.route_length_m);
+  double worst = 0;
+  for (const auto& s : r.truth) worst = std::max(worst, std::abs(cross_track(world, s.x, s.y)));
+  EXPECT_LT(worst, 0.25);
+  // Ground truth at 100 Hz, on the record clock, monotonic.
+  ASSERT_GT(r.truth.size(), 100u);
+  for (std::size_t i = 1; i < r.truth.size(); ++i) ASSERT_NEAR(r.truth[i].t - r.truth[i - 1].t, 0.01, 1e-6);
+
+  // The logged frames, replayed into a fresh driver, give odometry that follows the truth.
+  drivers::BaseDriver replay{drivers::BaseDriverConfig{}};
+  for (const Logged& l : log) replay.on_frame(l.frame, l.t);
+  const auto& a = r.truth.front();
+  const auto& b = r.truth.back();
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  const double fx = std::cos(a.yaw) * dx + std::sin(a.yaw) * dy, fy = -std::sin(a.yaw) * dx + std::cos(a.yaw) * dy;
+  EXPECT_NEAR(replay.odometry().pose().x, fx, 0.02 * r.distance_m + 0.05);
+  EXPECT_NEAR(replay.odometry().pose().y, fy, 0.02 * r.distance_m + 0.05);
+  EXPECT_NEAR(replay.odometry().pose().yaw, std::remainder(b.yaw - a.yaw, 2 * M_PI), 0.05);
+}
+
+TEST(RouteSim, ARepeatPassHoldsItsLateralOffset) {
+  const sim::World world = load("hallway");
+  sim::RouteSimConfig c;
+  c.offset_m = 0.5;
+  c.speed_noise_sd = 0.02;
+  c.heading_noise_sd_rad_s = 0.02;
+  const auto r = sim::simulate_route(world, c, drivers::BaseDriverConfig{}, [](const fw::can::Frame&, double) {});
+  ASSERT_TRUE(r.reached_end);
+  // After the first metres (the robot starts on the offset path), it stays near +0.5 m.
+  std::vector<double> ct;
+  for (std::size_t i = r.truth.size() / 5; i < r.truth.size() * 4 / 5; ++i)
+    ct.push_back(cross_track(world, r.truth[i].x, r.truth[i].y));
+  double mean = 0;
+  for (double v : ct) mean += v / static_cast<double>(ct.size());
+  EXPECT_NEAR(mean, 0.5, 0.1);
+}
+
+TEST(RouteSim, SlipMakesOdometryOverestimate) {
+  const sim::World world = load("hallway");
+  sim::RouteSimConfig c;
+  c.seconds = 10;
+  c.wheel_slip = 0.1;
+  std::vector<Logged> log;
+  const auto r = sim::simulate_route(world, c, drivers::BaseDriverConfig{}, [&](const fw::can::Frame& f, double t) {
+    log.push_back({f, t});
+  });
+  drivers::BaseDriver replay{drivers::BaseDriverConfig{}};
+  for (const Logged& l : log) replay.on_frame(l.frame, l.t);
+  EXPECT_NEAR(replay.odometry().distance_m() * 0.9, r.distance_m, 0.05 * r.distance_m);
+}
+
+TEST(RouteSim, TheBaseSitsOnTheTerrain) {
+  const sim::World world = load("underpass");
+  sim::RouteSimConfig c;
+  const auto r = sim::simulate_route(world, c, drivers::BaseDriverConfig{}, [](const fw::can::Frame&, double) {});
+  double max_z = 0, min_pitch = 0;
+  for (const auto& s : r.truth) {
+    EXPECT_NEAR(s.z, world.ground_height(s.x, s.y), 1e-9);
+    max_z = std::max(max_z, s.z);
+    min_pitch = std::min(min_pitch, s.pitch);
+  }
+  EXPECT_GT(max_z, 0.5);           // it climbed the ramp
+  EXPECT_LT(min_pitch, -0.08);     // nose up on the way (about 8-10 deg)
+}

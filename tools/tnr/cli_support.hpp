@@ -26,6 +26,7 @@ void add_decode_command(CLI::App& root, CommandList& commands);
 void add_record_command(CLI::App& root, CommandList& commands);
 void add_demo_command(CLI::App& root, CommandList& commands);
 void add_odom_command(CLI::App& root, CommandList& commands);
+void add_sim_command(CLI::App& root, CommandList& commands);
 void add_base_command(CLI::App& root, CommandList& commands);  // tnr base status|drive|record
 // `tnr base record`, registered under the `base` node by add_base_command.
 void add_base_record_command(CLI::App& base, CommandList& commands);

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   add_record_command(app, commands);
   add_demo_command(app, commands);
   add_odom_command(app, commands);
+  add_sim_command(app, commands);
   add_base_command(app, commands);
 
   try {
