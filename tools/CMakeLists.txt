@@ -14,6 +14,7 @@ add_executable(tnr
   tnr/cmd_record.cpp
   tnr/cmd_demo.cpp
   tnr/base_bus.cpp
+  tnr/odom_replay.cpp
   tnr/cmd_odom.cpp
   tnr/cmd_base.cpp
   tnr/cmd_base_record.cpp

@@ -138,14 +138,32 @@ TEST(Cli, ABadConfigNamesTheFileAndKey) {
   EXPECT_EQ(count_lines(r.err), 1);
 }
 
-TEST(Cli, DemoDecodesTheBundledCaptureAndSummarisesEachScan) {
-  const auto r = run_tnr("demo --json");
+TEST(Cli, DemoDrivesASimulatedRouteTwiceAndChecksEachPass) {
+  TempDir out;
+  const auto r = run_tnr("demo --json --out " + q(out.path()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* pass : {"teach", "repeat"}) {
+    SCOPED_TRACE(pass);
+    const auto& p = j[pass];
+    EXPECT_GT(p["scans"].get<int>(), 250);  // ~30 s at 10 Hz
+    EXPECT_EQ(p["dropped"], 0);
+    EXPECT_EQ(p["faults"], "none");
+    EXPECT_NEAR(p["odometry"]["x"].get<double>(), p["truth"]["x"].get<double>(), 0.1);
+    EXPECT_TRUE(std::filesystem::exists(out / pass / "lidar.pcap"));
+  }
+  EXPECT_NEAR(j["teach"]["cross_track_m"].get<double>(), 0.0, 0.05);
+  EXPECT_NEAR(j["repeat"]["cross_track_m"].get<double>(), 0.5, 0.1);
+}
+
+TEST(Cli, DemoDecodesARealCaptureAndSummarisesEachScan) {
+  const auto r = run_tnr("demo --json --capture " + q(tnr::test::monterey_pcap()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["scans"], 19);
   ASSERT_EQ(j["per_scan"].size(), 19u);
   EXPECT_EQ(j["per_scan"][1]["complete"], true);
-  const auto text = run_tnr("demo");
+  const auto text = run_tnr("demo --capture " + q(tnr::test::monterey_pcap()));
   EXPECT_EQ(text.exit_code, 0);
   EXPECT_NE(text.out.find("19 scans (17 complete)"), std::string::npos) << text.out;
 }

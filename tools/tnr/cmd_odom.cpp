@@ -9,6 +9,7 @@
 
 #include "tnr/base_bus.hpp"
 #include "tnr/cli_support.hpp"
+#include "tnr/odom_replay.hpp"
 #include "tnr/config/config_file.hpp"
 
 namespace tnr::tools {
@@ -42,42 +43,12 @@ int run_odom(const OdomOptions& o) {
   if (!opened.bus) return fail(name, opened.bad_input ? kExitUsage : kExitRuntime, opened.error);
   drivers::CanBus& bus = *opened.bus;
 
-  // The driver runs as on the robot, on the log's clock: its watchdogs tick every control
-  // period, so a node that went silent in the log shows up as a fault here too.
-  drivers::BaseDriver driver(settings.driver);
-  std::array<fw::can::Frame, drivers::BaseDriver::kMaxFramesPerTick> scratch{};
-  const double period = 1.0 / settings.driver.demand_hz;
-  drivers::TimedFrame f;
-  bool started = false, resumed = false;
-  double first = 0, last = 0, next_tick = 0;
-  std::uint32_t faults_seen = 0;
-  for (;;) {
-    const drivers::CanReadStatus st = bus.read(f, std::chrono::milliseconds(0));
-    if (st == drivers::CanReadStatus::Timeout) continue;
-    if (st != drivers::CanReadStatus::Frame) {
-      if (st == drivers::CanReadStatus::Error) return fail(name, kExitRuntime, std::string(bus.message()));
-      break;
-    }
-    if (!started) {
-      started = true;
-      first = next_tick = f.stamp_s;
-    }
-    last = f.stamp_s;
-    while (next_tick <= f.stamp_s) {
-      // Running starts once every controller has reported, as on the robot; from then on
-      // every fault the watchdogs raise is one the robot would have stopped for.
-      if (!resumed) resumed = driver.resume(next_tick) == drivers::ResumeStatus::Running;
-      if (resumed) {
-        driver.tick(next_tick, scratch);
-        faults_seen |= driver.status().faults;
-      }
-      next_tick += period;
-    }
-    driver.on_frame(f.frame, f.stamp_s);
-    if (resumed) faults_seen |= driver.status().faults;
-  }
-  if (!started) return fail(name, kExitUsage, "the log holds no frame: " + o.source);
-
+  OdomReplay replay(settings);
+  if (!replay.run(bus)) return fail(name, kExitRuntime, std::string(bus.message()));
+  if (!replay.started) return fail(name, kExitUsage, "the log holds no frame: " + o.source);
+  const drivers::BaseDriver& driver = replay.driver;
+  const std::uint32_t faults_seen = replay.faults_seen;
+  const double first = replay.first, last = replay.last;
   const auto& odom = driver.odometry();
   const auto& st = driver.status();
   std::array<char, 128> buf{};

@@ -14,6 +14,7 @@
 #include "route_sim.hpp"
 #include "tnr/base_settings.hpp"
 #include "tnr/cli_support.hpp"
+#include "tnr/simulate.hpp"
 #include "tnr/config/config_file.hpp"
 #include "tnr/drivers/candump_log.hpp"
 #include "tnr/drivers/pcap_writer.hpp"
@@ -22,21 +23,17 @@
 namespace tnr::tools {
 namespace {
 
-struct SimOptions {
-  std::string world;
-  std::string pass = "teach";
-  double offset = 0;
-  std::uint64_t seed = 1;
-  double seconds = 0;
-  std::string out;
-  std::string config;
-  bool dual = false;
-  double rpm = 600;
-  bool json = false;
-};
 
-int run_sim(const SimOptions& o) {
+
+}  // namespace
+
+int simulate_route_files(const SimRequest& o, nlohmann::json& meta_out, std::string& error) {
   const char* name = "sim";
+  const auto fail = [&](const char*, int code, const std::string& reason) {
+    error = reason;
+    return code;
+  };
+  (void)name;
   if (o.pass == "teach" && o.offset != 0)
     return fail(name, kExitUsage, "--offset is for repeat passes (the teach pass drives the route itself)");
   std::filesystem::path world_file = o.world;
@@ -133,14 +130,26 @@ int run_sim(const SimOptions& o) {
   }
   meta["wall_seconds"] = wall;
   meta["real_time_factor"] = wall > 0 ? sim_seconds / wall : 0.0;
+  meta_out = meta;
+  return kExitOk;
+}
+
+namespace {
+
+int run_sim(const SimRequest& o) {
+  nlohmann::json meta;
+  std::string error;
+  if (const int code = simulate_route_files(o, meta, error); code != kExitOk) return fail("sim", code, error);
+  const double sim_seconds = meta["seconds"].get<double>();
   if (o.json) {
     std::cout << meta.dump() << '\n';
   } else {
     std::printf("simulated %.1f s of %s (%s pass, offset %.2f m, seed %llu): %.1f m driven, %llu lidar packets, "
                 "%llu CAN frames -> %s (%.1fx real time)\n",
-                sim_seconds, world->name().c_str(), o.pass.c_str(), o.offset, static_cast<unsigned long long>(o.seed),
-                route.distance_m, static_cast<unsigned long long>(lidar.data_packets()),
-                static_cast<unsigned long long>(route.frames), o.out.c_str(), meta["real_time_factor"].get<double>());
+                sim_seconds, meta["world"].get<std::string>().c_str(), o.pass.c_str(), o.offset,
+                static_cast<unsigned long long>(o.seed), meta["distance_m"].get<double>(),
+                meta["data_packets"].get<unsigned long long>(), meta["can_frames"].get<unsigned long long>(),
+                o.out.c_str(), meta["real_time_factor"].get<double>());
   }
   return kExitOk;
 }
@@ -148,7 +157,7 @@ int run_sim(const SimOptions& o) {
 }  // namespace
 
 void add_sim_command(CLI::App& root, CommandList& commands) {
-  auto o = std::make_shared<SimOptions>();
+  auto o = std::make_shared<SimRequest>();
   CLI::App* app = root.add_subcommand("sim", "Simulate a route: HDL-32E capture, base log, ground truth");
   app->add_option("--world", o->world, "hallway, terrace, forest, underpass, loop (config/worlds/), or a world .yaml")
       ->required();

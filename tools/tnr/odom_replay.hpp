@@ -1,0 +1,26 @@
+#pragma once
+// A base log replayed through the base driver on the log's clock, as `tnr odom` and
+// `tnr demo` read it: frames to the driver, its watchdogs ticking every control period once
+// every controller has reported (as on the robot), and the faults it would have raised.
+#include <array>
+#include <cstdint>
+
+#include "tnr/base_settings.hpp"
+#include "tnr/drivers/base_driver.hpp"
+#include "tnr/drivers/can_bus.hpp"
+
+namespace tnr::tools {
+
+struct OdomReplay {
+  explicit OdomReplay(const BaseSettings& settings) : driver(settings.driver), period(1.0 / settings.driver.demand_hz) {}
+  // Reads `bus` to its end. False when it failed (bus.message()).
+  bool run(drivers::CanBus& bus);
+
+  drivers::BaseDriver driver;
+  double period;
+  bool started = false, resumed = false;
+  double first = 0, last = 0;
+  std::uint32_t faults_seen = 0;
+};
+
+}  // namespace tnr::tools
