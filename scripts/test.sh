@@ -14,6 +14,12 @@ if [[ "${1:-}" == "--sanitize" ]]; then
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 fi
 jobs=$(nproc)
+# The independent npm decoder for the cross-check test (skipped, with the reason, without it).
+if command -v npm >/dev/null 2>&1 && [[ ! -d "$build/peer/node_modules/@foxglove/velodyne-cloud" ]]; then
+  mkdir -p "$build/peer"
+  (cd "$build/peer" && timeout 120 npm install --silent --no-audit --no-fund @foxglove/velodyne-cloud@1.0.1 >/dev/null 2>&1) ||
+    echo "tnr test: could not install @foxglove/velodyne-cloud with npm; its cross-check will be skipped"
+fi
 cmake -S . -B "$build" "${flags[@]}" >/dev/null
 cmake --build "$build" -j"$jobs"
 cd "$build"

@@ -62,6 +62,7 @@ if(TNR_BUILD_TESTS)
   target_link_libraries(test_sim PRIVATE tnr_sim)
   tnr_add_test(test_cli cli/test_cli.cpp cli/test_sim_cli.cpp cli/test_base_cli.cpp cli/test_base_record_cli.cpp cli/test_record_cli.cpp)
   target_link_libraries(test_cli PRIVATE tnr_sim)
+  target_compile_definitions(test_cli PRIVATE TNR_BUILD_DIR="${PROJECT_BINARY_DIR}" TNR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 if(TNR_BUILD_BENCHMARKS)

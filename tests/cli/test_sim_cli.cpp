@@ -3,7 +3,9 @@
 // truth, and scans placed into the world by the ground truth lie on the world's surfaces.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -11,6 +13,7 @@
 
 #include "route_sim.hpp"
 #include "test_support.hpp"
+#include "tnr/drivers/hdl32e_decoder.hpp"
 #include "tnr/drivers/hdl32e_driver.hpp"
 #include "world.hpp"
 
@@ -146,4 +149,65 @@ TEST(TnrSim, RefusesBadArguments) {
   EXPECT_EQ(run_tnr("sim --world hallway --pass teach --offset 1 --out " + q(dir.path())).exit_code, 2);
   EXPECT_EQ(run_tnr("sim --world hallway --pass sideways --out " + q(dir.path())).exit_code, 2);
   EXPECT_EQ(run_tnr("sim --world hallway").exit_code, 2);
+}
+
+// The independent npm decoder (@foxglove/velodyne-cloud) reads the simulated capture as tnr
+// does. scripts/test.sh installs the package into build/peer when npm is there; without it
+// the test is skipped with that reason.
+TEST(TnrSim, TheIndependentNpmDecoderReadsTheCaptureAsTnrDoes) {
+  const std::filesystem::path modules = std::filesystem::path(TNR_BUILD_DIR) / "peer" / "node_modules";
+  if (std::system("command -v node >/dev/null 2>&1") != 0 ||
+      !std::filesystem::exists(modules / "@foxglove" / "velodyne-cloud"))
+    GTEST_SKIP() << "node or @foxglove/velodyne-cloud not installed in " << modules
+                 << " (scripts/test.sh installs it with npm when npm is available)";
+  TempDir dir;
+  ASSERT_EQ(run_tnr("sim --world forest --pass teach --seconds 0.5 --out " + q(dir.path())).exit_code, 0);
+  const std::string cmd = "node '" + std::string(TNR_SOURCE_DIR) + "/tests/peer/foxglove_decode.mjs' " + q(modules) +
+                          " " + q(dir / "lidar.pcap") + " 200 > " + q(dir / "npm.csv");
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  // tnr, per packet, with foxglove's conventions: the block azimuth for every laser, no range limit.
+  auto opened = tnr::drivers::open_lidar_source((dir / "lidar.pcap").string(), {});
+  ASSERT_TRUE(opened.source);
+  tnr::drivers::DecoderSettings ds;
+  ds.min_range_m = 0;
+  ds.azimuth_interpolation = tnr::drivers::AzimuthInterpolation::None;
+  tnr::drivers::Hdl32eDecoder decoder(ds);
+  std::ifstream npm(dir / "npm.csv");
+  std::string line;
+  std::getline(npm, line);
+  tnr::drivers::LidarPacket p;
+  int packets = 0;
+  std::size_t compared = 0;
+  std::vector<std::array<double, 5>> theirs;
+  std::streampos mark = npm.tellg();
+  while (packets < 200 && opened.source->read(p, 0ms) == tnr::drivers::ReadStatus::Packet) {
+    if (p.kind != tnr::drivers::LidarPacketKind::Data) continue;
+    tnr::fw::Scan scan(1000);
+    tnr::drivers::PreparedPacket prepared;
+    ASSERT_EQ(decoder.prepare(p.payload(), p.stamp_s, 0, prepared), tnr::drivers::DecodeStatus::Ok);
+    for (int s = 0; s < prepared.sequences; ++s) decoder.emit(prepared, s, 0, scan);
+    theirs.clear();
+    npm.seekg(mark);
+    while (std::getline(npm, line)) {
+      std::array<double, 7> v{};
+      std::istringstream ss(line);
+      char c;
+      ss >> v[0] >> c >> v[1] >> c >> v[2] >> c >> v[3] >> c >> v[4] >> c >> v[5] >> c >> v[6];
+      if (static_cast<int>(v[0]) != packets) break;
+      theirs.push_back({v[1], v[2], v[3], v[4], v[5]});
+      mark = npm.tellg();
+    }
+    ASSERT_EQ(theirs.size(), scan.size()) << "packet " << packets;
+    for (std::size_t i = 0; i < scan.size(); ++i) {
+      ASSERT_NEAR(scan.x()[i], theirs[i][0], 1e-4) << packets << ":" << i;
+      ASSERT_NEAR(scan.y()[i], theirs[i][1], 1e-4) << packets << ":" << i;
+      ASSERT_NEAR(scan.z()[i], theirs[i][2], 1e-4) << packets << ":" << i;
+      ASSERT_EQ(scan.intensity()[i], theirs[i][3]) << packets << ":" << i;
+      ASSERT_EQ(scan.laser()[i], theirs[i][4]) << packets << ":" << i;
+      ++compared;
+    }
+    ++packets;
+  }
+  EXPECT_EQ(packets, 200);
+  EXPECT_GT(compared, 200u * 300u);
 }
