@@ -3,6 +3,9 @@
 # the internal CAN bus. ASSUMED (not in the sources found): device ids 2..5 in RL FL FR RR order.
 protocol: puma
 bus: can://can0
+# The HDL-32E on the base: x, y, z (m), roll, pitch, yaw (rad) of the lidar in the base frame
+# (base frame: on the ground under the centre of the wheels, x forward, z up).
+lidar_extrinsic: [0.05, 0.0, 0.62, 0.0, 0.0, 0.0]
 geometry:
   wheel_radius: 0.1651         # URDF and control.yaml agree
   track: 0.555                 # control.yaml (the URDF says 0.5708)

@@ -2,6 +2,9 @@
 # Units: metres, seconds, radians. Every key is optional (the value shown is the default).
 protocol: lynx
 bus: can://vcan0               # the A300 bridges the MCU's motor bus to vcan0
+# The HDL-32E on the base: x, y, z (m), roll, pitch, yaw (rad) of the lidar in the base frame
+# (base frame: on the ground under the centre of the wheels, x forward, z up).
+lidar_extrinsic: [0.05, 0.0, 0.62, 0.0, 0.0, 0.0]
 geometry:
   wheel_radius: 0.1625         # control.yaml (the URDF says 0.1651)
   track: 0.562                 # URDF, control.yaml and the user manual agree

@@ -108,6 +108,20 @@ std::filesystem::path Section::path_to(std::string_view key, std::optional<std::
   return std::filesystem::path(file_).parent_path() / p;
 }
 
+std::vector<double> Section::real_list(std::string_view key, std::size_t count, double lo, double hi) {
+  const YAML::Node n = lookup(key);
+  const std::string expected = "expected a list of " + std::to_string(count) + " numbers in " + range_text(lo, hi);
+  if (!n.IsDefined() || !n.IsSequence() || n.size() != count) error(key, expected + ", got " + describe(n));
+  std::vector<double> out;
+  for (std::size_t i = 0; i < count; ++i) {
+    double v = 0;
+    if (!n[i].IsScalar() || !YAML::convert<double>::decode(n[i], v) || !(v >= lo && v <= hi))
+      error(key, expected + ", got " + describe(n[i]) + " at position " + std::to_string(i));
+    out.push_back(v);
+  }
+  return out;
+}
+
 std::vector<std::int64_t> Section::integer_list(std::string_view key, std::size_t count, std::int64_t lo,
                                                std::int64_t hi) {
   const YAML::Node n = lookup(key);

@@ -1,5 +1,7 @@
 #include "tnr/base_settings.hpp"
 
+#include <algorithm>
+
 #include "tnr/config/config_file.hpp"
 
 namespace tnr::tools {
@@ -23,6 +25,10 @@ BaseSettings load_base_settings(const std::filesystem::path& file) {
     d.nodes = {2, 3, 4, 5};
   }
   s.bus = root.text("bus", puma ? "can://can0" : "can://vcan0");
+  if (root.has("lidar_extrinsic")) {
+    const auto v = root.real_list("lidar_extrinsic", 6, -10.0, 10.0);
+    std::copy(v.begin(), v.end(), s.lidar_extrinsic.begin());
+  }
   if (auto g = root.optional_child("geometry")) {
     d.geometry.wheel_radius_m = g->real("wheel_radius", d.geometry.wheel_radius_m, 0.01, 2.0);
     d.geometry.track_m = g->real("track", d.geometry.track_m, 0.05, 5.0);

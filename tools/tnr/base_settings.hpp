@@ -1,5 +1,6 @@
 #pragma once
 // Wiring: config/husky_a300.yaml / husky_a200.yaml -> the base driver's settings.
+#include <array>
 #include <filesystem>
 #include <string>
 
@@ -10,6 +11,7 @@ namespace tnr::tools {
 struct BaseSettings {
   std::filesystem::path file;
   std::string bus;  // the default bus URI
+  std::array<double, 6> lidar_extrinsic = {0.05, 0.0, 0.62, 0.0, 0.0, 0.0};  // x y z roll pitch yaw
   drivers::BaseDriverConfig driver;
 };
 

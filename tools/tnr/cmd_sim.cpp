@@ -65,10 +65,11 @@ int simulate_route_files(const SimRequest& o, nlohmann::json& meta_out, std::str
   rc.seconds = o.seconds;
   rc.offset_m = o.offset;
   rc.seed = o.seed * 2 + (repeat ? 1 : 0);
-  if (repeat) {  // a repeat is never driven exactly as taught
-    rc.speed_noise_sd = 0.02;
-    rc.heading_noise_sd_rad_s = 0.02;
-  }
+  // A repeat is never driven exactly as taught.
+  rc.speed_noise_sd = o.speed_noise >= 0 ? o.speed_noise : (repeat ? 0.02 : 0.0);
+  rc.heading_noise_sd_rad_s = o.heading_noise >= 0 ? o.heading_noise : (repeat ? 0.02 : 0.0);
+  rc.wheel_slip = o.slip;
+  rc.lidar_extrinsic = base.lidar_extrinsic;
   auto log = drivers::CandumpWriter::open((dir / "base.candump").string());
   if (!log.writer) return fail(name, kExitRuntime, log.error);
   bool log_ok = true;
@@ -119,6 +120,9 @@ int simulate_route_files(const SimRequest& o, nlohmann::json& meta_out, std::str
                          {"protocol", base.driver.protocol == fw::BaseProtocol::Lynx ? "lynx" : "puma"},
                          {"rpm", o.rpm},
                          {"dual_return", o.dual},
+                         {"wheel_slip", rc.wheel_slip},
+                         {"speed_noise", rc.speed_noise_sd},
+                         {"heading_noise", rc.heading_noise_sd_rad_s},
                          {"data_packets", lidar.data_packets()},
                          {"position_packets", lidar.position_packets()},
                          {"can_frames", route.frames},
@@ -172,6 +176,10 @@ void add_sim_command(CLI::App& root, CommandList& commands) {
   app->add_option("--config", o->config, "Base settings YAML (default: config/husky_a300.yaml)");
   app->add_option("--rpm", o->rpm, "Lidar rotation speed")->check(CLI::Range(300.0, 1200.0))->capture_default_str();
   app->add_flag("--dual", o->dual, "Dual-return mode");
+  app->add_option("--slip", o->slip, "Wheel slip: the fraction of wheel travel that does not move the base")
+      ->check(CLI::Range(0.0, 0.5));
+  app->add_option("--speed-noise", o->speed_noise, "Relative speed noise (sd) per control period")->check(CLI::Range(0.0, 0.5));
+  app->add_option("--heading-noise", o->heading_noise, "Turn-rate noise (sd, rad/s)")->check(CLI::Range(0.0, 0.5));
   app->add_flag("--json", o->json, "Print the run's description as one JSON object");
   commands.push_back({app, [o] { return run_sim(*o); }});
 }

@@ -17,6 +17,8 @@ struct SimRequest {
   std::string config;
   bool dual = false;
   double rpm = 600;
+  double slip = 0;                            // fraction of wheel travel lost (odometry overestimates)
+  double speed_noise = -1, heading_noise = -1;  // -1: the pass's default (0 teach, 0.02 repeat)
   bool json = false;
 };
 

@@ -47,6 +47,8 @@ class Section {
   // A file path, resolved relative to the folder of the file being read.
   std::filesystem::path path_to(std::string_view key, std::optional<std::string> fallback);
 
+  // A required list of exactly `count` numbers, each in [lo, hi].
+  std::vector<double> real_list(std::string_view key, std::size_t count, double lo, double hi);
   // A required list of exactly `count` integers, each in [lo, hi].
   std::vector<std::int64_t> integer_list(std::string_view key, std::size_t count, std::int64_t lo, std::int64_t hi);
 
