@@ -47,6 +47,7 @@ Ground read_ground(config::Section& s, WorldBuilder& b) {
     }
   }
   s.finish();
+  g.prepare();
   return g;
 }
 
@@ -143,16 +144,22 @@ bool World::Impl::cast(const Ray& ray, double t_s, double min_range, double max_
   std::uint32_t surface = 0;
   double reflectivity = 0;
   bool found = false;
-  // Flat ground is exact and cheap: cast it first so the grid walk stops where the ray lands.
-  const bool flat = ground.type == Ground::Type::flat;
-  if (flat && ground.cast(o, d, min_range, best, t, n))
+  // Flat and ramp grounds are exact planes and cheap: cast them first so the grid walk stops
+  // where the ray lands. Hills are marched, so only up to the nearest obstacle found.
+  const bool ground_first = ground.type != Ground::Type::hills;
+  if (ground_first && ground.cast(o, d, min_range, best, t, n))
     best = t, normal = n, surface = 0, reflectivity = ground.reflectivity, found = true;
   std::uint32_t index = 0;
-  if (brute ? cast_static_brute(o, d, min_range, best, normal, index) : cast_static(o, d, min_range, best, normal, index)) {
-    surface = prims[index].surface, reflectivity = prims[index].reflectivity, found = true;
+  // Nothing below the lowest ground is visible to a ray from above it: a descending ray has
+  // met the hills by the time it gets there, so the static cast (grid and brute force alike)
+  // stops at that depth.
+  double limit = best;
+  if (!ground_first && d.z() < 0 && o.z() > ground.min_height())
+    limit = std::min(limit, (ground.min_height() - o.z()) / d.z());
+  if (brute ? cast_static_brute(o, d, min_range, limit, normal, index) : cast_static(o, d, min_range, limit, normal, index)) {
+    best = limit, surface = prims[index].surface, reflectivity = prims[index].reflectivity, found = true;
   }
-  // A height field is marched, so only up to the nearest obstacle found so far.
-  if (!flat && ground.cast(o, d, min_range, best, t, n))
+  if (!ground_first && ground.cast(o, d, min_range, best, t, n))
     best = t, normal = n, surface = 0, reflectivity = ground.reflectivity, found = true;
   for (const Person& p : people) {
     const Eigen::Vector2d c = p.position(t_s);

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "world_impl.hpp"
 
@@ -13,7 +14,23 @@ constexpr int kGlobalCells = 48;  // a primitive over more cells than this is te
 }  // namespace
 
 void StaticGrid::build(const std::vector<Primitive>& prims) {
-  offsets.clear(), items.clear(), global.clear();
+  offsets.clear(), items.clear(), global.clear(), circles.clear();
+  circles.reserve(prims.size());
+  for (const Primitive& p : prims) {
+    double cx = p.center.x(), cy = p.center.y(), r = 0;
+    switch (p.kind) {
+      case PrimitiveKind::box: r = std::hypot(p.size.x(), p.size.y()); break;
+      case PrimitiveKind::cylinder:
+      case PrimitiveKind::sphere: r = p.size.x(); break;
+      case PrimitiveKind::rect: {
+        const Bounds b = bounds(p);
+        cx = 0.5 * (b.x0 + b.x1), cy = 0.5 * (b.y0 + b.y1), r = 0.5 * std::hypot(b.x1 - b.x0, b.y1 - b.y0);
+        break;
+      }
+    }
+    r += 1e-3;
+    circles.push_back({cx, cy, r * r});
+  }
   double bx0 = std::numeric_limits<double>::infinity(), by0 = bx0, bz0 = bx0;
   double bx1 = -bx0, by1 = -bx0, bz1 = -bx0;
   for (const Primitive& p : prims) {
@@ -73,6 +90,18 @@ void StaticGrid::build(const std::vector<Primitive>& prims) {
         item_z[k] = z;
       }
   }
+  // Each cell's items by rising z bottom (then index: deterministic), so the walk stops at
+  // the first item starting above the ray's span in the cell (canopies over a low ray).
+  std::vector<std::pair<ZRange, std::uint32_t>> cell_items;
+  for (std::size_t c = 0; c + 1 < offsets.size(); ++c) {
+    cell_items.clear();
+    for (std::uint32_t k = offsets[c]; k < offsets[c + 1]; ++k) cell_items.push_back({item_z[k], items[k]});
+    std::sort(cell_items.begin(), cell_items.end(), [](const auto& l, const auto& r) {
+      return l.first.low != r.first.low ? l.first.low < r.first.low : l.second < r.second;
+    });
+    for (std::uint32_t k = offsets[c]; k < offsets[c + 1]; ++k)
+      item_z[k] = cell_items[k - offsets[c]].first, items[k] = cell_items[k - offsets[c]].second;
+  }
 }
 
 bool World::Impl::cast_static_brute(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min, double& best,
@@ -121,6 +150,13 @@ bool World::Impl::cast_static(const Eigen::Vector3d& o, const Eigen::Vector3d& d
   double next_x = mx ? (grid.x0 + (ix + (sx > 0 ? 1 : 0)) * grid.cell - o.x()) / d.x() : inf;
   double next_y = my ? (grid.y0 + (iy + (sy > 0 ? 1 : 0)) * grid.cell - o.y()) / d.y() : inf;
   const double step_x = mx ? grid.cell / std::abs(d.x()) : inf, step_y = my ? grid.cell / std::abs(d.y()) : inf;
+  // The ray's xy line: a primitive whose footprint circle it misses is skipped. h2 * dist^2
+  // = cross^2, so the test needs no division (and passes everything for a vertical ray).
+  const double h2 = d.x() * d.x() + d.y() * d.y();
+  // Mailbox: the last few primitives tested exactly (a canopy spans several cells).
+  constexpr unsigned kRecent = 8;
+  std::uint32_t recent[kRecent];
+  unsigned recent_count = 0;
   double enter = a;
   for (;;) {
     const std::size_t c = static_cast<std::size_t>(iy) * grid.nx + ix;
@@ -129,8 +165,16 @@ bool World::Impl::cast_static(const Eigen::Vector3d& o, const Eigen::Vector3d& d
     const double za = o.z() + enter * d.z(), zb = o.z() + std::min(exit, best) * d.z();
     const float z_lo = static_cast<float>(std::min(za, zb)), z_hi = static_cast<float>(std::max(za, zb));
     for (std::uint32_t k = grid.offsets[c]; k < grid.offsets[c + 1]; ++k) {
-      if (grid.item_z[k].high < z_lo || grid.item_z[k].low > z_hi) continue;
+      if (grid.item_z[k].low > z_hi) break;  // sorted by low: so are all the rest
+      if (grid.item_z[k].high < z_lo) continue;
       const std::uint32_t i = grid.items[k];
+      const StaticGrid::Circle& cc = grid.circles[i];
+      const double cross = (cc.x - o.x()) * d.y() - (cc.y - o.y()) * d.x();
+      if (cross * cross > cc.r2 * h2) continue;
+      bool seen = false;
+      for (unsigned j = 0; j < std::min(recent_count, kRecent); ++j) seen |= recent[j] == i;
+      if (seen) continue;
+      recent[recent_count++ % kRecent] = i;
       if (intersect(prims[i], o, d, t_min, best, t, n)) best = t, normal = n, index = i, found = true;
     }
     enter = exit;

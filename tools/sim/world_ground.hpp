@@ -28,14 +28,30 @@ struct Ground {
   double min_height() const noexcept;
   double max_height() const noexcept;
 
+  // Caches the hills' bounds and active waves for the march; call after setting the fields
+  // (World::load does). cast works without it, only slower.
+  void prepare() noexcept;
+
   // Nearest crossing of the surface with t in [t_min, t_max). Flat and ramp: exact (planes);
   // hills: a march with steps the slope and curvature bounds make safe (at least 0.2 m: a
   // crossing shallower than that is millimetres deep on these smooth grounds), refined by
-  // regula falsi once bracketed.
+  // regula falsi once bracketed. The march evaluates the waves with an inline sincos that
+  // agrees with std::sin/std::cos (height(), gradient()) to ~1e-15, and bounds each step by
+  // the slope and curvature of the hills along this ray.
   bool cast(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min, double t_max, double& t,
             Eigen::Vector3d& normal) const noexcept;
 
  private:
+  struct March {
+    int count = 0;  // waves with a != 0
+    double lipschitz = 0, curvature = 0, lo = 0, hi = 0;
+    std::array<Wave, 4> waves{};
+  };
+  March march_{};
+  bool prepared_ = false;
+  March make_march() const noexcept;
+  bool cast_hills(const March& m, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min, double t_max,
+                  double& t, Eigen::Vector3d& normal) const noexcept;
   bool cast_ramp(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min, double t_max, double& t,
                  Eigen::Vector3d& normal) const noexcept;
 };

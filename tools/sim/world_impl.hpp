@@ -31,6 +31,12 @@ struct StaticGrid {
     float low, high;
   };
   std::vector<ZRange> item_z;
+  // Per primitive (by index): a circle holding its xy footprint, widened by 1 mm. A ray whose
+  // xy line passes outside it cannot hit the primitive: the walk skips it without the exact test.
+  struct Circle {
+    double x, y, r2;
+  };
+  std::vector<Circle> circles;
   std::vector<std::uint32_t> global;  // tested by every ray
 
   void build(const std::vector<Primitive>& prims);
