@@ -17,6 +17,7 @@
 #include "tnr/cli_support.hpp"
 #include "tnr/drivers/can_bus.hpp"
 #include "tnr/drivers/candump_log.hpp"
+#include "tnr/silence_watch.hpp"
 #include "tnr/stop_signals.hpp"
 
 namespace tnr::tools {
@@ -26,7 +27,6 @@ using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 constexpr const char* kName = "base record";
 constexpr std::string_view kCanScheme = "can://";
-constexpr auto kSilence = 1s;        // the bus counts as silent after this long without a frame
 constexpr auto kPollPeriod = 100ms;  // how soon a stop request or the end of --seconds is noticed
 constexpr auto kFlushPeriod = 1s;    // how much a crash may lose
 
@@ -56,8 +56,9 @@ int run_base_record(const BaseRecordOptions& o) {
   StopSignals stop;
   const auto start = Clock::now();
   const auto limit = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
-  auto last_frame = start, last_flush = start;
-  bool silent = false, interrupted = false;
+  auto last_flush = start;
+  SilenceWatch silence("tnr base record: bus", "no CAN frame on " + std::string(bus.uri()), o.seconds > 0);
+  bool interrupted = false;
   std::string failure;
   std::uint64_t frames = 0, error_frames = 0, malformed_seen = 0;
   double first_stamp = 0, last_stamp = 0;
@@ -98,18 +99,9 @@ int run_base_record(const BaseRecordOptions& o) {
       last_stamp = frame.stamp_s;
       ++frames;
       if (frame.frame.error()) ++error_frames;
-      if (silent) {
-        std::cerr << "tnr base record: bus back after "
-                  << std::chrono::duration<double>(Clock::now() - last_frame).count() << " s\n";
-        silent = false;
-      }
-      last_frame = Clock::now();
+      silence.heard();
     } else if (status == drivers::CanReadStatus::Timeout) {
-      if (live && !silent && Clock::now() - last_frame >= kSilence) {
-        std::cerr << "tnr base record: bus silent: no CAN frame on " << bus.uri() << " for 1 s"
-                  << (o.seconds > 0 ? " (still waiting)" : " (still waiting; Ctrl-C stops)") << '\n';
-        silent = true;
-      }
+      if (live) silence.quiet();
     } else if (status == drivers::CanReadStatus::EndOfStream) {
       if (live) failure = std::string(bus.uri()) + ": the bus closed";
       break;

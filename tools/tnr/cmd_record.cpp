@@ -17,6 +17,7 @@
 #include <string>
 
 #include "tnr/cli_support.hpp"
+#include "tnr/silence_watch.hpp"
 #include "tnr/stop_signals.hpp"
 #include "tnr/drivers/lidar_source.hpp"
 #include "tnr/drivers/pcap_writer.hpp"
@@ -28,7 +29,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 constexpr const char* kName = "record";
-constexpr auto kSilence = 1s;     // the sensor counts as silent after this long without a datagram
 constexpr auto kPollPeriod = 100ms;  // how soon a stop request or the end of --seconds is noticed
 
 struct RecordOptions {
@@ -67,8 +67,8 @@ int run_record(const RecordOptions& o) {
   StopSignals stop;
   const auto start = Clock::now();
   const auto limit = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
-  auto last_packet = start;
-  bool silent = false, interrupted = false, truncated = false;
+  SilenceWatch silence("tnr record: sensor", "no lidar datagram on " + std::string(source.uri()), o.seconds > 0);
+  bool interrupted = false, truncated = false;
   std::string failure;
   Tally tally;
   drivers::LidarPacket packet;
@@ -97,18 +97,9 @@ int run_record(const RecordOptions& o) {
       if (tally.data + tally.position == 0) tally.first_stamp = packet.stamp_s;
       tally.last_stamp = packet.stamp_s;
       ++(packet.kind == drivers::LidarPacketKind::Data ? tally.data : tally.position);
-      if (silent) {
-        std::cerr << "tnr record: sensor back after "
-                  << std::chrono::duration<double>(Clock::now() - last_packet).count() << " s\n";
-        silent = false;
-      }
-      last_packet = Clock::now();
+      silence.heard();
     } else if (status == drivers::ReadStatus::Timeout) {
-      if (live && !silent && Clock::now() - last_packet >= kSilence) {
-        std::cerr << "tnr record: sensor silent: no lidar datagram on " << source.uri() << " for 1 s"
-                  << (o.seconds > 0 ? " (still waiting)" : " (still waiting; Ctrl-C stops)") << '\n';
-        silent = true;
-      }
+      if (live) silence.quiet();
     } else if (status == drivers::ReadStatus::EndOfStream) {
       truncated = source.counters().truncated;
       if (truncated) std::cerr << "tnr record: " << source.message() << '\n';
