@@ -18,23 +18,7 @@ sim::World load(const char* name, std::uint64_t seed = 3) {
   return sim::World::load(std::filesystem::path(TNR_CONFIG_DIR) / "worlds" / (std::string(name) + ".yaml"), seed, seed);
 }
 
-// Distance from (x, y) to the world's route polyline, signed positive left.
-double cross_track(const sim::World& w, double x, double y) {
-  double best = 1e300, sign = 1;
-  const auto& r = w.route();
-  for (std::size_t i = 1; i < r.size(); ++i) {
-    const Eigen::Vector2d a(r[i - 1].x, r[i - 1].y), b(r[i].x, r[i].y), p(x, y);
-    const Eigen::Vector2d d = b - a;
-    const double f = std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0);
-    const Eigen::Vector2d q = a + f * d;
-    const double dist = (p - q).norm();
-    if (dist < best) {
-      best = dist;
-      sign = (d.x() * (p - a).y() - d.y() * (p - a).x()) >= 0 ? 1 : -1;
-    }
-  }
-  return sign * best;
-}
+double cross_track(const sim::World& w, double x, double y) { return sim::cross_track(w.route(), x, y); }
 
 struct Logged {
   fw::can::Frame frame;

@@ -62,6 +62,21 @@ double wrap(double a) { return std::remainder(a, 2.0 * M_PI); }
 
 }  // namespace
 
+double cross_track(const std::vector<Waypoint>& route, double x, double y) noexcept {
+  double best = 1e300, sign = 1;
+  for (std::size_t i = 1; i < route.size(); ++i) {
+    const double ax = route[i - 1].x, ay = route[i - 1].y, dx = route[i].x - ax, dy = route[i].y - ay;
+    const double len2 = dx * dx + dy * dy;
+    const double u = len2 > 0 ? std::clamp(((x - ax) * dx + (y - ay) * dy) / len2, 0.0, 1.0) : 0.0;
+    const double d = std::hypot(ax + u * dx - x, ay + u * dy - y);
+    if (d < best) {
+      best = d;
+      sign = dx * (y - ay) - dy * (x - ax) >= 0 ? 1 : -1;
+    }
+  }
+  return route.size() < 2 ? 0.0 : sign * best;
+}
+
 Eigen::Isometry3d pose_from_xyzrpy(const std::array<double, 6>& v) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   T.translation() = Eigen::Vector3d(v[0], v[1], v[2]);

@@ -64,6 +64,10 @@ struct RouteSimResult {
   std::uint64_t frames = 0;
 };
 
+// Signed distance (left of the direction of travel positive) from (x, y) to the route polyline:
+// the cross-track error of seed 001.
+double cross_track(const std::vector<Waypoint>& route, double x, double y) noexcept;
+
 // Drives the route; every bus frame (both directions) goes to `log_frame` with its time.
 RouteSimResult simulate_route(const World& world, const RouteSimConfig& config,
                               const drivers::BaseDriverConfig& base,

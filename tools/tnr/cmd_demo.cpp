@@ -17,6 +17,7 @@
 #include "tnr/config/config_file.hpp"
 #include "tnr/odom_replay.hpp"
 #include "tnr/simulate.hpp"
+#include "route_sim.hpp"
 #include "world.hpp"
 
 namespace tnr::tools {
@@ -128,56 +129,25 @@ struct PassSummary {
   std::uint32_t faults = 0;
 };
 
-// Reads the first and last ground-truth rows.
-bool truth_ends(const std::filesystem::path& file, std::array<double, 7>& a, std::array<double, 7>& b) {
+// One pass over groundtruth.csv: its first and last rows, and the mean cross-track error.
+bool read_truth(const std::filesystem::path& file, const std::vector<sim::Waypoint>& route, std::array<double, 7>& first,
+                std::array<double, 7>& last, double& mean_cross_track) {
   std::FILE* f = std::fopen(file.c_str(), "r");
   if (!f) return false;
   char line[256];
-  bool first = true, ok = false;
-  if (!std::fgets(line, sizeof line, f)) {
-    std::fclose(f);
-    return false;
-  }
-  while (std::fgets(line, sizeof line, f)) {
-    std::array<double, 7>& dst = first ? a : b;
-    if (std::sscanf(line, "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &dst[0], &dst[1], &dst[2], &dst[3], &dst[4], &dst[5], &dst[6]) == 7) {
-      if (first) b = a;
-      first = false;
-      ok = true;
-    }
-  }
-  std::fclose(f);
-  return ok;
-}
-
-// The mean signed distance (left +) of the ground truth's positions from the world's route.
-double mean_cross_track(const std::string& world_file, const std::filesystem::path& truth) {
-  const sim::World world = sim::World::load(world_file, 1, 1);
-  const auto& r = world.route();
-  std::FILE* f = std::fopen(truth.c_str(), "r");
-  if (!f || r.size() < 2) return 0;
-  char line[256];
-  double sum = 0;
   long n = 0;
-  while (std::fgets(line, sizeof line, f)) {
-    double t, x, y;
-    if (std::sscanf(line, "%lf,%lf,%lf", &t, &x, &y) != 3) continue;
-    double best = 1e300, sign = 1;
-    for (std::size_t i = 1; i < r.size(); ++i) {
-      const double ax = r[i - 1].x, ay = r[i - 1].y, dx = r[i].x - ax, dy = r[i].y - ay;
-      const double len2 = dx * dx + dy * dy;
-      const double u = len2 > 0 ? std::clamp(((x - ax) * dx + (y - ay) * dy) / len2, 0.0, 1.0) : 0.0;
-      const double d = std::hypot(ax + u * dx - x, ay + u * dy - y);
-      if (d < best) {
-        best = d;
-        sign = dx * (y - ay) - dy * (x - ax) >= 0 ? 1 : -1;
-      }
-    }
-    sum += sign * best;
-    ++n;
+  double sum = 0;
+  std::array<double, 7> row{};
+  while (std::fgets(line, sizeof line, f)) {  // the header does not scan as numbers
+    if (std::sscanf(line, "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &row[0], &row[1], &row[2], &row[3], &row[4], &row[5], &row[6]) != 7)
+      continue;
+    if (n++ == 0) first = row;
+    last = row;
+    sum += sim::cross_track(route, row[1], row[2]);
   }
   std::fclose(f);
-  return n ? sum / static_cast<double>(n) : 0;
+  mean_cross_track = n ? sum / static_cast<double>(n) : 0;
+  return n > 0;
 }
 
 int run_pass(const DemoOptions& o, const std::filesystem::path& dir, const char* pass, double offset,
@@ -204,13 +174,14 @@ int run_pass(const DemoOptions& o, const std::filesystem::path& dir, const char*
   out.odom_y = p.y;
   out.odom_yaw = p.yaw;
   std::array<double, 7> a{}, b{};
-  if (!truth_ends(dir / "groundtruth.csv", a, b)) return fail("demo", kExitRuntime, "no ground truth in " + dir.string());
+  const sim::World world = sim::World::load(out.meta["world_file"].get<std::string>(), req.seed, req.seed);
+  if (!read_truth(dir / "groundtruth.csv", world.route(), a, b, out.cross_track))
+    return fail("demo", kExitRuntime, "no ground truth in " + dir.string());
   // The truth's end, in the frame of its start (odometry starts at the origin, x forward).
   const double dx = b[1] - a[1], dy = b[2] - a[2], c = std::cos(a[6]), s = std::sin(a[6]);
   out.truth_x = c * dx + s * dy;
   out.truth_y = -s * dx + c * dy;
   out.truth_yaw = std::remainder(b[6] - a[6], 2 * M_PI);
-  out.cross_track = mean_cross_track(out.meta["world_file"].get<std::string>(), dir / "groundtruth.csv");
   return kExitOk;
 }
 
