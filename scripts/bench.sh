@@ -5,12 +5,15 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/setup.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build -j"$(nproc)" --target bench_hdl32e_decode bench_base_odometry >/dev/null
+cmake --build build -j"$(nproc)" --target bench_hdl32e_decode bench_base_odometry bench_sim_world bench_sim >/dev/null
 capture=tests/data/kitware-veloview-monterey/monterey-first-100-packets.pcap
 echo "== tnr (one core)"
 taskset -c 0 build/tests/bench/bench_hdl32e_decode --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 echo "== tnr base decode + odometry (one core)"
 taskset -c 0 build/tests/bench/bench_base_odometry --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+echo "== tnr simulator: ray casts, and the whole route simulation (one core)"
+taskset -c 0 build/tests/bench/bench_sim_world
+taskset -c 0 build/tests/bench/bench_sim
 if command -v node >/dev/null && command -v npm >/dev/null; then
   echo "== peer: @foxglove/velodyne-cloud (one core)"
   mkdir -p build/peer

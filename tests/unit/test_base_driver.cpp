@@ -133,13 +133,11 @@ TEST_F(DriverTest, ASilentNodeFaultsWithin100msAndTheBaseStaysStopped) {
   ASSERT_EQ(d.resume(0.0), ResumeStatus::Running);
   double now = 0.0;
   run(d, now, 0.5, 0.5, 0.0);
-  const double silent_from = now;
   run(d, now, 0.2, 0.5, 0.0, /*silent=*/1);
   EXPECT_EQ(d.status().state, BaseState::Fault);
   EXPECT_TRUE(d.status().faults & kFaultFeedbackLost);
   EXPECT_EQ(d.demanded_v(), 0.0);
   for (double s : demands(d.tick(now, out))) EXPECT_EQ(s, 0.0);
-  (void)silent_from;
   // The node comes back: still stopped (never restarts by itself) ...
   run(d, now, 0.2, 0.5, 0.0);
   EXPECT_EQ(d.status().state, BaseState::Fault);

@@ -39,7 +39,7 @@ nlohmann::json to_json(const CaptureSummary& s) {
   j["frames"] = s.source.frames;
   j["data_packets"] = s.source.data_packets;
   j["position_packets"] = s.source.position_packets;
-  j["dropped"] = s.source.wrong_size + s.source.snapped + s.assembler.dropped();
+  j["dropped"] = s.dropped();
   j["ignored"] = s.source.ignored;
   j["scans"] = s.assembler.scans;
   j["complete_scans"] = s.assembler.complete_scans;

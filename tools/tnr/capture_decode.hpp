@@ -18,6 +18,8 @@ struct CaptureSummary {
   std::string message;   // why the stream ended early (truncated capture), or empty
   bool error = false;    // the source failed
   double seconds = 0;    // wall time
+  // Lidar datagrams refused: wrong size or snapped by the source, undecodable by the assembler.
+  std::uint64_t dropped() const noexcept { return source.wrong_size + source.snapped + assembler.dropped(); }
 };
 
 // Decodes the whole capture at `uri`, handing each scan to `sink`. Returns false and sets

@@ -82,7 +82,7 @@ int run_decode(const DecodeOptions& o) {
               << " scans (" << summary.assembler.complete_scans << " complete), " << summary.assembler.points
               << " points -> " << o.out << '\n'
               << "frames " << summary.source.frames << ", position packets " << summary.source.position_packets
-              << ", dropped " << to_json(summary)["dropped"].get<std::uint64_t>() << ", ignored "
+              << ", dropped " << summary.dropped() << ", ignored "
               << summary.source.ignored << ", gaps " << summary.assembler.gaps << " (" << summary.assembler.lost_packets
               << " packets lost)\n";
   }

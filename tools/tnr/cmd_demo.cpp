@@ -221,7 +221,7 @@ int run_demo(const DemoOptions& o) {
                    {"scans", p.s.scans.scans},
                    {"complete_scans", p.s.scans.complete},
                    {"points", p.s.scans.points},
-                   {"dropped", to_json(p.s.capture)["dropped"]},
+                   {"dropped", p.s.capture.dropped()},
                    {"odometry", {{"x", p.s.odom_x}, {"y", p.s.odom_y}, {"yaw", p.s.odom_yaw}}},
                    {"truth", {{"x", p.s.truth_x}, {"y", p.s.truth_y}, {"yaw", p.s.truth_yaw}}},
                    {"cross_track_m", p.s.cross_track},
@@ -244,7 +244,7 @@ int run_demo(const DemoOptions& o) {
                 s.odom_x, s.odom_y, s.truth_x, s.truth_y, std::hypot(s.odom_x - s.truth_x, s.odom_y - s.truth_y));
   }
   std::printf("\nboth passes decoded with nothing dropped: %s; base faults: teach %s, repeat %s\n",
-              passes[0].s.capture.assembler.dropped() + passes[1].s.capture.assembler.dropped() == 0 ? "yes" : "NO",
+              passes[0].s.capture.dropped() + passes[1].s.capture.dropped() == 0 ? "yes" : "NO",
               passes[0].s.faults ? "some" : "none", passes[1].s.faults ? "some" : "none");
   return kExitOk;
 }

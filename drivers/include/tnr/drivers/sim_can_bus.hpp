@@ -1,7 +1,8 @@
 #pragma once
 // sim:// — the base firmware model in-process behind the CanBus interface, on the host's
-// clock: `tnr base drive --base sim://` exercises the whole driver loop with no robot, and
-// `sim://puma` does so for the A200's protocol. Frames written reach the model at once;
+// clock: `tnr base drive --base sim://` exercises the whole driver loop with no robot (the
+// model speaks the protocol of the base config: `--protocol puma` for the A200's). Frames
+// written reach the model at once;
 // read() returns what the model's controllers send as time passes.
 #include <chrono>
 #include <string>
