@@ -37,6 +37,10 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
 find_package(Threads REQUIRED)
+find_package(nanoflann REQUIRED)
+find_package(TBB REQUIRED)
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
 
 # Where the tools look for the shipped YAML files when no --config is given.
 set(TNR_CONFIG_DIR "${CMAKE_CURRENT_SOURCE_DIR}/config")

@@ -1,4 +1,11 @@
-# ICP, LOCALISES, pruning, the repeat localiser, the envelope GP (issues to come).
+# ICP (class-aware, seed 002 eq. 3-4), LOCALISES (seed 000 eq. 1-8); pruning, the repeat
+# localiser, the envelope GP and loop closing build on them.
+add_library(tnr_icp STATIC
+  src/icp.cpp
+)
+target_include_directories(tnr_icp PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tnr_icp PUBLIC tnr_features Eigen3::Eigen PRIVATE nanoflann::nanoflann TBB::tbb)
+
 add_library(tnr_localisation INTERFACE)
 add_library(tnr::localisation ALIAS tnr_localisation)
-target_link_libraries(tnr_localisation INTERFACE tnr::mapping tnr::firmware_iface)
+target_link_libraries(tnr_localisation INTERFACE tnr_icp tnr::mapping tnr::firmware_iface)

@@ -1,9 +1,10 @@
 # Executables: `tnr`, one CLI with git-style subcommands; the simulator library (sim/).
 add_subdirectory(sim)
 # The wiring from config files to driver and algorithm settings, shared with the tests.
-add_library(tnr_wiring STATIC tnr/lidar_settings.cpp tnr/base_settings.cpp)
+add_library(tnr_wiring STATIC tnr/lidar_settings.cpp tnr/base_settings.cpp
+  tnr/cloud_files.cpp tnr/png_image.cpp tnr/elevation_settings.cpp tnr/icp_settings.cpp)
 target_include_directories(tnr_wiring PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(tnr_wiring PUBLIC tnr::drivers tnr::config PRIVATE Boost::headers)
+target_link_libraries(tnr_wiring PUBLIC tnr::drivers tnr::config Eigen3::Eigen tnr::mapping tnr::localisation PRIVATE Boost::headers PkgConfig::PNG)
 
 add_executable(tnr
   tnr/main.cpp
@@ -19,6 +20,9 @@ add_executable(tnr
   tnr/cmd_base.cpp
   tnr/cmd_base_record.cpp
   tnr/cmd_sim.cpp
+  tnr/cmd_elevation.cpp
+  tnr/cmd_icp.cpp
+  tnr/cmd_inspect.cpp
 )
 target_include_directories(tnr PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(tnr PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}" TNR_VERSION="${PROJECT_VERSION}"

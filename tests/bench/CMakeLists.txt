@@ -19,3 +19,11 @@ target_compile_definitions(bench_sim_lidar PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_
 add_executable(bench_sim bench_sim.cpp)
 target_link_libraries(bench_sim PRIVATE tnr_sim benchmark::benchmark)
 target_compile_definitions(bench_sim PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")
+
+add_executable(bench_elevation_map bench_elevation_map.cpp)
+target_link_libraries(bench_elevation_map PRIVATE tnr::mapping tnr_wiring benchmark::benchmark)
+target_compile_definitions(bench_elevation_map PRIVATE TNR_TEST_DATA_DIR="${TNR_TEST_DATA_DIR}" TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")
+
+add_executable(bench_icp bench_icp.cpp)
+target_link_libraries(bench_icp PRIVATE tnr::localisation tnr_wiring benchmark::benchmark)
+target_compile_definitions(bench_icp PRIVATE TNR_TEST_DATA_DIR="${TNR_TEST_DATA_DIR}" TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")

@@ -28,6 +28,9 @@ void add_demo_command(CLI::App& root, CommandList& commands);
 void add_odom_command(CLI::App& root, CommandList& commands);
 void add_sim_command(CLI::App& root, CommandList& commands);
 void add_base_command(CLI::App& root, CommandList& commands);  // tnr base status|drive|record
+void add_elevation_command(CLI::App& root, CommandList& commands);
+void add_icp_command(CLI::App& root, CommandList& commands);
+void add_inspect_command(CLI::App& root, CommandList& commands);
 // `tnr base record`, registered under the `base` node by add_base_command.
 void add_base_record_command(CLI::App& base, CommandList& commands);
 

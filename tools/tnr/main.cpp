@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
   add_odom_command(app, commands);
   add_sim_command(app, commands);
   add_base_command(app, commands);
+  add_elevation_command(app, commands);
+  add_icp_command(app, commands);
+  add_inspect_command(app, commands);
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,1 @@
+// Placeholder: the ICP (issue 6) lands here.

@@ -1,0 +1,1 @@
+// Placeholder: the extended elevation map (issue 5) lands here.

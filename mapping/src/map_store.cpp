@@ -1,0 +1,1 @@
+// Placeholder: the map store (issue 7) lands here.
