@@ -6,6 +6,14 @@ add_library(tnr_icp STATIC
 target_include_directories(tnr_icp PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tnr_icp PUBLIC tnr_features Eigen3::Eigen PRIVATE nanoflann::nanoflann TBB::tbb)
 
+# Teach, repeat and prune on top of the ICP, the mapper and the map store (seed 000).
+add_library(tnr_teach_repeat STATIC
+  src/deskew.cpp
+)
+target_include_directories(tnr_teach_repeat PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tnr_teach_repeat PUBLIC tnr_icp tnr_elevation tnr_topomap tnr::firmware_iface
+  PRIVATE Boost::headers TBB::tbb)
+
 add_library(tnr_localisation INTERFACE)
 add_library(tnr::localisation ALIAS tnr_localisation)
-target_link_libraries(tnr_localisation INTERFACE tnr_icp tnr::mapping tnr::firmware_iface)
+target_link_libraries(tnr_localisation INTERFACE tnr_icp tnr_teach_repeat tnr::mapping tnr::firmware_iface)

@@ -25,7 +25,10 @@ bool OdomReplay::run(drivers::CanBus& bus) {
       }
       next_tick += period;
     }
+    const std::uint64_t updates = driver.odometry().updates();
     driver.on_frame(f.frame, f.stamp_s);
+    if (on_odometry && driver.odometry().updates() != updates)
+      on_odometry(driver.odometry().stamp_s(), driver.odometry().pose());
     if (resumed) faults_seen |= driver.status().faults;
   }
 }

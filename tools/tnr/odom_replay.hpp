@@ -4,6 +4,7 @@
 // every controller has reported (as on the robot), and the faults it would have raised.
 #include <array>
 #include <cstdint>
+#include <functional>
 
 #include "tnr/base_settings.hpp"
 #include "tnr/drivers/base_driver.hpp"
@@ -20,6 +21,8 @@ struct OdomReplay {
   double period;
   bool started = false, resumed = false;
   double first = 0, last = 0;
+  // Called after every frame that advanced the odometry (teach and repeat collect the track).
+  std::function<void(double stamp_s, const drivers::Pose2&)> on_odometry;
   std::uint32_t faults_seen = 0;
 };
 
