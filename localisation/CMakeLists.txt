@@ -9,6 +9,8 @@ target_link_libraries(tnr_icp PUBLIC tnr_features Eigen3::Eigen PRIVATE nanoflan
 # Teach, repeat and prune on top of the ICP, the mapper and the map store (seed 000).
 add_library(tnr_teach_repeat STATIC
   src/deskew.cpp
+  src/local_map_builder.cpp
+  src/prune.cpp
 )
 target_include_directories(tnr_teach_repeat PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tnr_teach_repeat PUBLIC tnr_icp tnr_elevation tnr_topomap tnr::firmware_iface

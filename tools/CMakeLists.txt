@@ -23,6 +23,10 @@ add_executable(tnr
   tnr/cmd_elevation.cpp
   tnr/cmd_icp.cpp
   tnr/cmd_inspect.cpp
+  tnr/cmd_prune.cpp
+  tnr/cmd_teach.cpp
+  tnr/cmd_repeat.cpp
+  tnr/cmd_eval.cpp
 )
 target_include_directories(tnr PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(tnr PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}" TNR_VERSION="${PROJECT_VERSION}"

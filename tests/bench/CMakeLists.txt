@@ -27,3 +27,7 @@ target_compile_definitions(bench_elevation_map PRIVATE TNR_TEST_DATA_DIR="${TNR_
 add_executable(bench_icp bench_icp.cpp)
 target_link_libraries(bench_icp PRIVATE tnr::localisation tnr_wiring benchmark::benchmark)
 target_compile_definitions(bench_icp PRIVATE TNR_TEST_DATA_DIR="${TNR_TEST_DATA_DIR}" TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")
+
+add_executable(bench_prune bench_prune.cpp)
+target_link_libraries(bench_prune PRIVATE tnr::localisation tnr_wiring tnr_sim benchmark::benchmark)
+target_compile_definitions(bench_prune PRIVATE TNR_TEST_DATA_DIR="${TNR_TEST_DATA_DIR}" TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")

@@ -31,6 +31,10 @@ void add_base_command(CLI::App& root, CommandList& commands);  // tnr base statu
 void add_elevation_command(CLI::App& root, CommandList& commands);
 void add_icp_command(CLI::App& root, CommandList& commands);
 void add_inspect_command(CLI::App& root, CommandList& commands);
+void add_prune_command(CLI::App& root, CommandList& commands);
+void add_teach_command(CLI::App& root, CommandList& commands);
+void add_repeat_command(CLI::App& root, CommandList& commands);
+void add_eval_command(CLI::App& root, CommandList& commands);
 // `tnr base record`, registered under the `base` node by add_base_command.
 void add_base_record_command(CLI::App& base, CommandList& commands);
 

@@ -24,6 +24,10 @@ int main(int argc, char** argv) {
   add_elevation_command(app, commands);
   add_icp_command(app, commands);
   add_inspect_command(app, commands);
+  add_teach_command(app, commands);
+  add_prune_command(app, commands);
+  add_repeat_command(app, commands);
+  add_eval_command(app, commands);
 
   try {
     app.parse(argc, argv);

@@ -21,6 +21,10 @@ class FeatureCloud {
   std::size_t capacity() const noexcept { return points_.size(); }
   bool empty() const noexcept { return size_ == 0; }
   void clear() noexcept { size_ = 0; }
+  // Keeps the first n points (n > size(): no change).
+  void truncate(std::size_t n) noexcept {
+    if (n < size_) size_ = n;
+  }
 
   // `variance`: the point's height variance in m^2 (the mapper's Kalman variance, eq. 2), used
   // for the Mahalanobis weighting of eq. (3); 0 when unknown. False when full (nothing written).

@@ -1,0 +1,1 @@
+// Placeholder: pruning (issue 7) lands here.

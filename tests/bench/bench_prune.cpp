@@ -1,0 +1,3 @@
+// Placeholder: the benchmark lands with its issue.
+#include <benchmark/benchmark.h>
+BENCHMARK_MAIN();

@@ -1,0 +1,6 @@
+// Placeholder: `tnr repeat` lands with issue 7.
+#include "tnr/cli_support.hpp"
+
+namespace tnr::tools {
+void add_repeat_command(CLI::App&, CommandList&) {}
+}  // namespace tnr::tools
