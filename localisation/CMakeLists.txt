@@ -2,6 +2,8 @@
 # localiser, the envelope GP and loop closing build on them.
 add_library(tnr_icp STATIC
   src/icp.cpp
+  src/voxel_grid.cpp
+  src/localises.cpp
 )
 target_include_directories(tnr_icp PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tnr_icp PUBLIC tnr_features Eigen3::Eigen PRIVATE nanoflann::nanoflann TBB::tbb)

@@ -31,7 +31,7 @@ struct IcpConfig {
   // Outlier rejection.
   double trim_ratio = 1.0;                  // keep this fraction of the closest pairs (1 = all)
   double max_normal_angle_rad = 3.2;        // reject pairs whose normals differ more (>= pi: off)
-  double max_correspondence_distance_m = 2.0;  // reject pairs farther apart
+  double max_correspondence_distance_m = 1.0;  // reject pairs farther apart
   RobustKernel kernel = RobustKernel::None;
   double kernel_scale_m = 0.2;              // the kernel's scale on the residual
 

@@ -1,0 +1,50 @@
+# The ICP localiser (issue 6): one file for teach odometry, repeat localisation and the offline
+# pruner (LOCALISES), so the pruner judges nodes with exactly the robot's ICP. Units: metres,
+# radians. Every key is optional (the value shown is the default); an unknown key is an error.
+preset: custom          # custom | seed000 (seed 000's libpointmatcher chain: 15 % / 25 % random
+                        # sub-sampling, trimmed 0.90, normal angle 0.79 rad, 40 iterations);
+                        # with seed000 the defaults below are the preset's, keys given override it
+input:
+  voxel: 0.25           # voxel-grid downsampling of both clouds before ICP (0: off)
+registration:
+  metric: point_to_plane  # point_to_plane | point_to_point
+  class_aware: false      # seed 002 eq. (4): pairs only within a point class (needs classified clouds)
+  max_iterations: 40
+  translation_epsilon: 0.0001  # converged when an update moves less than this ...
+  rotation_epsilon: 0.0001     # ... and turns less than this
+  lm_lambda: 0.0               # Levenberg-Marquardt damping (0: Gauss-Newton)
+sampling:
+  reading_fraction: 1.0    # random share of the source (reading) points used per registration
+  reference_fraction: 1.0  # random share of the target (reference) points kept
+  seed: 1
+rejection:
+  max_correspondence_distance: 1.0  # pairs farther apart are dropped
+  trim_ratio: 1.0          # keep this share of the closest pairs (1: all)
+  max_normal_angle: 3.2    # drop pairs whose normals differ more (>= pi: off)
+  kernel: none             # none | huber | cauchy | tukey
+  kernel_scale: 0.2        # the kernel's scale on the residual
+  min_points: 20           # fewer source or target points: too_few_points
+  min_correspondences: 12  # fewer pairs kept: too_few_correspondences
+normals:
+  neighbours: 10           # k nearest reference points for each normal
+  radius: 1.0              # source normals (normal-angle filter only): neighbours within this
+mahalanobis:
+  enabled: false           # weight pairs by their residual covariance (seed 002 eq. 3)
+  point_noise: 0.03        # isotropic per-point sensor noise (1 sigma) added to the height variance
+limits:
+  max_translation_change: 10.0  # a result farther than this from the start: diverged
+  max_rotation_change: 1.6
+  degeneracy_ratio_min: 1.0e-6  # smallest/largest eigenvalue below this: degenerate
+capacity:
+  max_source_points: 140000
+  max_target_points: 140000
+localises:                 # seed 000, Section III-A
+  x: 1.5                   # semi-axes of the disturbance ellipsoid, eq. (1)
+  y: 0.75
+  theta: 0.18
+  eps_pos: 0.2             # eq. (8)
+  eps_angle: 0.09
+  samples: 25              # P
+  threads: 1               # > 1: the P ICPs in parallel
+  seed: 1
+  stop_at_first_failure: false
