@@ -4,6 +4,8 @@ add_subdirectory(sim)
 add_library(tnr_wiring STATIC tnr/lidar_settings.cpp tnr/base_settings.cpp
   tnr/cloud_files.cpp tnr/png_image.cpp tnr/elevation_settings.cpp tnr/icp_settings.cpp)
 target_include_directories(tnr_wiring PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# cloud_files.cpp: `pcap://FILE#N` decodes with the shipped config/hdl32e.yaml.
+target_compile_definitions(tnr_wiring PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")
 target_link_libraries(tnr_wiring PUBLIC tnr::drivers tnr::config Eigen3::Eigen tnr::mapping tnr::localisation PRIVATE Boost::headers PkgConfig::PNG)
 
 add_executable(tnr
