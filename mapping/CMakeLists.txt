@@ -7,6 +7,9 @@ target_link_libraries(tnr_features INTERFACE Eigen3::Eigen)
 # The extended elevation map: Kalman heights, intervals, classes, feature extraction.
 add_library(tnr_elevation STATIC
   src/elevation_map.cpp
+  src/height_intervals.cpp
+  src/cell_classifier.cpp
+  src/features.cpp
 )
 target_include_directories(tnr_elevation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tnr_elevation PUBLIC tnr_features tnr::firmware_iface)

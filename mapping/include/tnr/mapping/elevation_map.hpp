@@ -15,8 +15,10 @@
 // All storage is allocated by the constructor; insert(), move_to(), classify() and the feature
 // extraction never allocate (a test counts allocations).
 #include <Eigen/Geometry>
+#include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <span>
 
@@ -42,7 +44,7 @@ struct ElevationMapConfig {
   double edge_height_m = 0.20;             // more than this above the neighbours: edge
   int plane_fit_radius_cells = 1;          // neighbourhood of the plane fit: (2r+1)^2 cells
   int min_points_per_cell = 2;             // fewer: the cell stays unknown
-  int max_intervals = 4;                   // per cell; the highest pair is merged when full
+  int max_intervals = 4;                   // per cell, 2..16; when full, the closest pair is merged
   // Feature extraction for ICP (seed 002, Sec. 4: about 1,000 cells per class, random).
   int features_per_class = 1000;
   // Most cells one scan may touch (sizes the touched-cell list; the rest are counted).
@@ -68,6 +70,7 @@ struct CellView {
   float lowest = 0;          // lowest traversable elevation (the top of the lowest interval)
   float min_z = 0, max_z = 0;
   float height_spread = 0;   // variance of all measured heights in the cell
+  float mean = 0;            // their plain mean (what a classic, single-height map would keep)
   std::uint32_t count = 0;   // measurements fused
   std::uint8_t intervals = 0;
   Eigen::Vector3f feature = Eigen::Vector3f::Zero();  // the point ICP uses for this cell
@@ -75,7 +78,12 @@ struct CellView {
 
 class ElevationMap {
  public:
+  // Allocates all storage. The config must be valid (elevation_settings validates files);
+  // out-of-range values are clamped to what the storage can represent.
   explicit ElevationMap(const ElevationMapConfig& config);
+  ~ElevationMap();
+  ElevationMap(ElevationMap&&) noexcept;
+  ElevationMap& operator=(ElevationMap&&) noexcept;
 
   const ElevationMapConfig& config() const noexcept;
   int cells_per_side() const noexcept;
@@ -99,13 +107,28 @@ class ElevationMap {
 
   // The cell holding map-frame point `xy`, if inside the grid and observed.
   std::optional<CellView> cell_at(const Eigen::Vector2d& xy) const noexcept;
-  // Visits every observed cell in row-major order of map-frame coordinates.
+  // Visits every observed cell in row-major order of map-frame coordinates (rows of
+  // increasing y, each of increasing x).
   template <class Visitor>
-  void for_each_observed(Visitor&& visit) const;
+  void for_each_observed(Visitor&& visit) const {
+    const int n = cells_per_side();
+    CellView view;
+    for (int row = 0; row < n; ++row)
+      for (int col = 0; col < n; ++col)
+        if (observed_at(col, row, view)) visit(static_cast<const CellView&>(view));
+  }
+  // The cell at column `col` (x), row `row` (y) of the window, counted from its lowest corner
+  // (0..cells_per_side()-1): true and `out` filled when observed.
+  bool observed_at(int col, int row, CellView& out) const noexcept;
   std::size_t observed_cells() const noexcept;
+  // Observed cells of each class (index_of(PointClass)), counted over the whole grid.
+  std::array<std::size_t, kPointClassCount> class_counts() const noexcept;
 
   // Up to config().features_per_class feature points per class (not Unknown), chosen at random
   // but deterministically for a given `seed`, in the map frame. Returns the number written.
+  // The point of a cell: (centre, fused height) for traversable, above and edge cells; the
+  // lowest point for vertical cells (seed 002's d_v); the underside of the overhang for gap
+  // cells. Uses scratch storage of the map: not to be called concurrently on one map.
   std::size_t extract_features(FeatureCloud& out, std::uint64_t seed) const noexcept;
   // Tags each point (in the sensor frame, pose T_map_sensor) with the class of its cell and the
   // cell's height variance, writing the point unchanged (sensor frame) into `out`. Points
@@ -116,9 +139,11 @@ class ElevationMap {
   // Bytes of storage held (fixed at construction).
   std::size_t footprint_bytes() const noexcept;
 
- private:
+  // Implementation detail (mapping/src/elevation_map_impl.hpp).
   struct Impl;
-  // Implementation detail; defined in elevation_map.cpp / elevation_map_impl.hpp.
+
+ private:
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace tnr::mapping
