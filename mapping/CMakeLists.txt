@@ -15,11 +15,17 @@ target_include_directories(tnr_elevation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_link_libraries(tnr_elevation PUBLIC tnr_features tnr::firmware_iface)
 
 # The topometric map: nodes (local maps), edges, metadata; the *.tnrmap store (SQLite).
+# zlib: the node blobs' CRC-32 and deflate (docs/map_format.md).
+find_package(ZLIB REQUIRED)
 add_library(tnr_topomap STATIC
   src/map_store.cpp
+  src/map_reader.cpp
+  src/map_sqlite.cpp
+  src/node_codec.cpp
+  src/topometric_map.cpp
 )
 target_include_directories(tnr_topomap PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(tnr_topomap PUBLIC tnr_features Eigen3::Eigen PRIVATE PkgConfig::SQLITE3)
+target_link_libraries(tnr_topomap PUBLIC tnr_features Eigen3::Eigen PRIVATE PkgConfig::SQLITE3 ZLIB::ZLIB)
 
 add_library(tnr_mapping INTERFACE)
 add_library(tnr::mapping ALIAS tnr_mapping)

@@ -7,7 +7,7 @@ TNR_PACKAGES=(
   build-essential cmake pkg-config git
   libeigen3-dev libboost-dev libpcap-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libnanoflann-dev libtbb-dev libsqlite3-dev libpng-dev
+  libnanoflann-dev libtbb-dev libsqlite3-dev libpng-dev zlib1g-dev
   tcpdump   # an independent reader for the pcap-writer test (Wireshark's format)
 )
 if [[ "${TNR_WITH_FUZZ:-0}" == 1 ]]; then

@@ -1,6 +1,88 @@
-// Placeholder: `tnr inspect` lands with its issue.
+// tnr inspect MAP [--json]
+// What a *.tnrmap holds: nodes, edges, route length and node spacing (from the edges), file
+// size and bytes per node, metadata. Every node blob is read and its checksum verified, so a
+// clean inspect means the whole map loads; a corrupt map exits 2 with the reason.
+#include <iostream>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
 #include "tnr/cli_support.hpp"
+#include "tnr/mapping/map_store.hpp"
 
 namespace tnr::tools {
-void add_inspect_command(CLI::App&, CommandList&) {}
+namespace {
+
+struct InspectOptions {
+  std::string map;
+  bool json = false;
+};
+
+// Long text values (configuration files) are summarised in the text output.
+std::string brief(const std::string& v) {
+  const std::size_t nl = v.find('\n');
+  if (nl == std::string::npos || nl + 1 == v.size()) return v.substr(0, nl);
+  return v.substr(0, nl) + " ... (" + std::to_string(v.size()) + " bytes)";
+}
+
+int run_inspect(const InspectOptions& o) {
+  const char* name = "inspect";
+  mapping::MapReader reader;
+  if (auto s = reader.open(o.map); !s) return fail(name, kExitUsage, o.map + ": " + s.error);
+  std::uint64_t points = 0, raw_points = 0, blob_bytes = 0;
+  mapping::MapNode node;
+  for (const auto& info : reader.nodes()) {
+    if (auto s = reader.load_node(info.id, node); !s) return fail(name, kExitUsage, o.map + ": " + s.error);
+    points += info.points;
+    raw_points += info.raw_points;
+    blob_bytes += info.blob_bytes;
+  }
+  const auto route = mapping::route_stats(reader.edges());
+  const std::size_t nodes = reader.nodes().size();
+  const double per_node = nodes ? static_cast<double>(reader.file_bytes()) / static_cast<double>(nodes) : 0.0;
+  const auto kv = reader.metadata().to_key_values();
+
+  if (o.json) {
+    nlohmann::json j;
+    j["map"] = o.map;
+    j["format_version"] = reader.format_version();
+    j["nodes"] = nodes;
+    j["edges"] = reader.edges().size();
+    j["route_length_m"] = route.length_m;
+    j["spacing_mean_m"] = route.spacing_mean_m;
+    j["spacing_min_m"] = route.spacing_min_m;
+    j["spacing_max_m"] = route.spacing_max_m;
+    j["file_bytes"] = reader.file_bytes();
+    j["bytes_per_node"] = per_node;
+    j["points"] = points;
+    j["raw_points"] = raw_points;
+    j["blob_bytes"] = blob_bytes;
+    if (nodes) {
+      j["first_time_s"] = reader.nodes().front().time_s;
+      j["last_time_s"] = reader.nodes().back().time_s;
+    }
+    j["metadata"] = kv;
+    std::cout << j.dump() << '\n';
+    return kExitOk;
+  }
+  std::cout << o.map << ": tnrmap format " << reader.format_version() << ", " << nodes << " nodes, "
+            << reader.edges().size() << " edges, all checksums good\n"
+            << "route " << route.length_m << " m; node spacing mean " << route.spacing_mean_m << " m, min "
+            << route.spacing_min_m << " m, max " << route.spacing_max_m << " m\n"
+            << "points " << points << " (raw " << raw_points << "); file " << reader.file_bytes() << " bytes, "
+            << static_cast<std::uint64_t>(per_node) << " bytes per node\n";
+  for (const auto& [k, v] : kv) std::cout << "  " << k << ": " << brief(v) << '\n';
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_inspect_command(CLI::App& root, CommandList& commands) {
+  auto o = std::make_shared<InspectOptions>();
+  CLI::App* app = root.add_subcommand("inspect", "Describe and verify a topometric map (*.tnrmap)");
+  app->add_option("map", o->map, "The map file")->required();
+  app->add_flag("--json", o->json, "Print one JSON object on stdout");
+  commands.push_back({app, [o] { return run_inspect(*o); }});
+}
+
 }  // namespace tnr::tools

@@ -1,0 +1,110 @@
+// MapMetadata <-> the store's key/value text, and route figures from the edges.
+#include "tnr/mapping/topometric_map.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cstdio>
+#include <limits>
+
+namespace tnr::mapping {
+namespace {
+
+constexpr std::string_view kExtraPrefix = "extra.";
+
+// The named fields' keys; anything else read back goes to `extra`.
+constexpr std::string_view kNamed[] = {"sensor",     "extrinsic",   "config.icp",     "config.elevation",
+                                       "teach_date", "tnr_version", "source_captures"};
+
+std::string format_matrix(const Eigen::Matrix4d& T) {
+  // %.17g: every double reads back to the same bits.
+  std::string s;
+  char buf[32];
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) {
+      std::snprintf(buf, sizeof buf, "%.17g", T(r, c));
+      s += buf;
+      s += c == 3 ? '\n' : ' ';
+    }
+  return s;
+}
+
+bool parse_matrix(std::string_view text, Eigen::Matrix4d& T) {
+  int k = 0;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    while (i < text.size() && (text[i] == ' ' || text[i] == '\n' || text[i] == '\t')) ++i;
+    if (i == text.size()) break;
+    if (k == 16) return false;
+    double v = 0;
+    const auto [p, ec] = std::from_chars(text.data() + i, text.data() + text.size(), v);
+    if (ec != std::errc()) return false;
+    T(k / 4, k % 4) = v;
+    ++k;
+    i = static_cast<std::size_t>(p - text.data());
+  }
+  return k == 16;
+}
+
+}  // namespace
+
+std::map<std::string, std::string> MapMetadata::to_key_values() const {
+  std::map<std::string, std::string> kv;
+  kv["sensor"] = sensor;
+  kv["extrinsic"] = format_matrix(extrinsic);
+  kv["config.icp"] = icp_config;
+  kv["config.elevation"] = elevation_config;
+  kv["teach_date"] = teach_date;
+  kv["tnr_version"] = tnr_version;
+  std::string captures;
+  for (const auto& c : source_captures) captures += c + '\n';
+  kv["source_captures"] = captures;
+  for (const auto& [k, v] : extra) kv[std::string(kExtraPrefix) + k] = v;
+  return kv;
+}
+
+bool MapMetadata::from_key_values(const std::map<std::string, std::string>& kv, MapMetadata& out, std::string& error) {
+  MapMetadata m;
+  auto get = [&](std::string_view key, std::string& field) {
+    if (const auto it = kv.find(std::string(key)); it != kv.end()) field = it->second;
+  };
+  get("sensor", m.sensor);
+  get("config.icp", m.icp_config);
+  get("config.elevation", m.elevation_config);
+  get("teach_date", m.teach_date);
+  get("tnr_version", m.tnr_version);
+  if (const auto it = kv.find("extrinsic"); it != kv.end() && !parse_matrix(it->second, m.extrinsic))
+    return error = "metadata 'extrinsic' is not 16 numbers", false;
+  if (const auto it = kv.find("source_captures"); it != kv.end()) {
+    std::size_t b = 0;
+    const std::string& s = it->second;
+    while (b < s.size()) {
+      std::size_t e = s.find('\n', b);
+      if (e == std::string::npos) e = s.size();
+      m.source_captures.push_back(s.substr(b, e - b));
+      b = e + 1;
+    }
+  }
+  for (const auto& [k, v] : kv) {
+    if (std::find(std::begin(kNamed), std::end(kNamed), k) != std::end(kNamed)) continue;
+    m.extra[k.starts_with(kExtraPrefix) ? k.substr(kExtraPrefix.size()) : k] = v;
+  }
+  out = std::move(m);
+  return true;
+}
+
+RouteStats route_stats(const std::vector<MapEdge>& edges) {
+  RouteStats s;
+  s.edges = edges.size();
+  if (edges.empty()) return s;
+  s.spacing_min_m = std::numeric_limits<double>::infinity();
+  for (const auto& e : edges) {
+    const double d = e.T_from_to.translation().norm();
+    s.length_m += d;
+    s.spacing_min_m = std::min(s.spacing_min_m, d);
+    s.spacing_max_m = std::max(s.spacing_max_m, d);
+  }
+  s.spacing_mean_m = s.length_m / static_cast<double>(edges.size());
+  return s;
+}
+
+}  // namespace tnr::mapping
