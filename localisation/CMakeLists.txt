@@ -12,6 +12,9 @@ target_link_libraries(tnr_icp PUBLIC tnr_features Eigen3::Eigen PRIVATE nanoflan
 add_library(tnr_teach_repeat STATIC
   src/deskew.cpp
   src/local_map_builder.cpp
+  src/teach_mapper.cpp
+  src/taught_path.cpp
+  src/repeat_localiser.cpp
   src/prune.cpp
 )
 target_include_directories(tnr_teach_repeat PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

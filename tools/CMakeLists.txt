@@ -2,7 +2,8 @@
 add_subdirectory(sim)
 # The wiring from config files to driver and algorithm settings, shared with the tests.
 add_library(tnr_wiring STATIC tnr/lidar_settings.cpp tnr/base_settings.cpp
-  tnr/cloud_files.cpp tnr/png_image.cpp tnr/elevation_settings.cpp tnr/icp_settings.cpp)
+  tnr/cloud_files.cpp tnr/png_image.cpp tnr/elevation_settings.cpp tnr/icp_settings.cpp
+  tnr/teach_repeat_settings.cpp)
 target_include_directories(tnr_wiring PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # cloud_files.cpp: `pcap://FILE#N` decodes with the shipped config/hdl32e.yaml.
 target_compile_definitions(tnr_wiring PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")
@@ -27,6 +28,8 @@ add_executable(tnr
   tnr/cmd_inspect.cpp
   tnr/cmd_prune.cpp
   tnr/cmd_teach.cpp
+  tnr/odometry_feed.cpp
+  tnr/map_sources.cpp
   tnr/cmd_repeat.cpp
   tnr/cmd_eval.cpp
 )

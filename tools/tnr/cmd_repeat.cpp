@@ -1,6 +1,154 @@
-// Placeholder: `tnr repeat` lands with issue 7.
+// tnr repeat: localise a repeat pass against a (pruned) topometric map, scan by scan, as the
+// robot would (seed 000's assumption: against the node behind the robot).
+//   tnr repeat --map pruned.tnrmap --lidar pcap://repeat/lidar.pcap --base candump://repeat/base.candump --out traj.csv
+// TRAJ.csv: one row per scan: t, node, localised (0/1), the pose relative to the node
+// (x, y, z, roll, pitch, yaw), cross_track (signed, m, left +) and along_track (m) on the
+// taught path, then the state and the ICP figures.
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include "tnr/base_settings.hpp"
 #include "tnr/cli_support.hpp"
+#include "tnr/config/config_file.hpp"
+#include "tnr/lidar_settings.hpp"
+#include "tnr/map_sources.hpp"
+#include "tnr/mapping/map_store.hpp"
+#include "tnr/teach_repeat_settings.hpp"
 
 namespace tnr::tools {
-void add_repeat_command(CLI::App&, CommandList&) {}
+namespace {
+
+struct RepeatOptions {
+  std::string map, lidar, base, out, config, lidar_config, base_config;
+  bool json = false;
+};
+
+// Roll, pitch, yaw (x-y-z fixed axes, R = Rz(yaw) Ry(pitch) Rx(roll)).
+Eigen::Vector3d rpy_of(const Eigen::Matrix3d& R) {
+  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  return {std::atan2(R(2, 1), R(2, 2)), pitch, std::atan2(R(1, 0), R(0, 0))};
+}
+
+// The acquisition ellipsoid the map was pruned for, when the pruner recorded it.
+void ellipsoid_from_map(const mapping::MapMetadata& meta, loc::RepeatConfig& c) {
+  auto get = [&](const char* key, double& v) {
+    const auto it = meta.extra.find(key);
+    if (it == meta.extra.end()) return;
+    char* end = nullptr;
+    const double x = std::strtod(it->second.c_str(), &end);
+    if (end != it->second.c_str() && x > 0) v = x;
+  };
+  get("prune.x", c.acquire_x_m);
+  get("prune.y", c.acquire_y_m);
+  get("prune.theta", c.acquire_theta_rad);
+}
+
+int run_repeat(const RepeatOptions& o) {
+  const char* name = "repeat";
+  TeachRepeatSettings s;
+  LidarSettings lidar;
+  BaseSettings base;
+  try {
+    s = load_teach_repeat_settings(config_path(o.config, "teach_repeat.yaml"));
+    lidar = load_lidar_settings(config_path(o.lidar_config, "hdl32e.yaml"), default_config_dir());
+    base = load_base_settings(config_path(o.base_config, "husky_a300.yaml"));
+  } catch (const config::ConfigError& e) {
+    return fail(name, kExitUsage, e.what());
+  }
+  mapping::MapReader reader;
+  if (const mapping::MapStatus st = reader.open(o.map); !st) return fail(name, kExitUsage, st.error);
+  ellipsoid_from_map(reader.metadata(), s.repeat);
+  // The sensor rides where it rode when the map was taught.
+  Eigen::Isometry3d base_from_sensor;
+  base_from_sensor.matrix() = reader.metadata().extrinsic;
+
+  std::vector<Eigen::Vector2d> path_points;
+  for (const mapping::NodeInfo& n : reader.nodes()) path_points.push_back(n.pose.translation().head<2>());
+  StoreMapSource source(reader);
+  const std::size_t capacity = drivers::scan_capacity_for(lidar.assembler);
+  loc::RepeatLocaliser localiser(s.repeat, s.icp.icp, s.local_map, s.elevation, base_from_sensor, capacity, source,
+                                 loc::TaughtPath(path_points));
+  std::string error;
+  if (!localiser.start(error)) return fail(name, kExitUsage, o.map + ": " + error);
+
+  std::ofstream csv(o.out);
+  if (!csv) return fail(name, kExitRuntime, "cannot write " + o.out);
+  csv << "t,node,localised,x,y,z,roll,pitch,yaw,cross_track,along_track,state,inlier_ratio,residual,icp_status,"
+         "iterations,degeneracy,map_x,map_y,map_yaw,scan_ms,reason\n";
+  double ms_sum = 0, ms_max = 0, cross_abs_sum = 0;
+  std::uint64_t rows = 0;
+  const auto wall0 = std::chrono::steady_clock::now();
+  const PassResult pass = run_pass(o.lidar, lidar, o.base, base, s.odometry_buffer,
+                                   [&](const fw::Scan& scan, const loc::OdometryTrack& odometry) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const loc::RepeatStep r = localiser.on_scan(scan, odometry);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    ms_sum += ms;
+    ms_max = std::max(ms_max, ms);
+    ++rows;
+    if (r.localised) cross_abs_sum += std::abs(r.track.cross_track);
+    const Eigen::Vector3d p = r.T_node_sensor.translation();
+    const Eigen::Vector3d a = rpy_of(r.T_node_sensor.linear());
+    const Eigen::Vector3d m = r.T_map_sensor.translation();
+    char line[512];
+    std::snprintf(line, sizeof line, "%.6f,%u,%d,%.5f,%.5f,%.5f,%.6f,%.6f,%.6f,%.5f,%.4f,%s,%.4f,%.5f,%s,%d,%.3g,%.4f,%.4f,%.6f,%.2f,%s\n",
+                  r.time_s, r.node_id, r.localised ? 1 : 0, p.x(), p.y(), p.z(), a.x(), a.y(), a.z(), r.track.cross_track,
+                  r.track.along_track, std::string(loc::to_string(r.state)).c_str(), r.icp.inlier_ratio, r.icp.residual,
+                  std::string(loc::to_string(r.icp.status)).c_str(), r.icp.iterations, r.icp.degeneracy, m.x(), m.y(),
+                  rpy_of(r.T_map_sensor.linear()).z(), ms, std::string(r.reason).c_str());
+    csv << line;
+  });
+  if (!pass.error.empty() && pass.lidar.source.data_packets == 0)
+    return fail(name, pass.bad_input ? kExitUsage : kExitRuntime, pass.error);
+  csv.close();
+  if (!csv) return fail(name, kExitRuntime, "cannot write " + o.out);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const loc::RepeatCounters& c = localiser.counters();
+  const double share = c.scans ? static_cast<double>(c.localised) / static_cast<double>(c.scans) : 0.0;
+  if (o.json) {
+    nlohmann::json j = {{"out", o.out},
+                        {"map", o.map},
+                        {"scans", c.scans},
+                        {"localised", c.localised},
+                        {"rejected", c.rejected},
+                        {"lost", c.lost},
+                        {"localised_fraction", share},
+                        {"node_switches", c.node_switches},
+                        {"nodes", reader.nodes().size()},
+                        {"mean_abs_cross_track_m", c.localised ? cross_abs_sum / static_cast<double>(c.localised) : 0.0},
+                        {"scan_ms_mean", rows ? ms_sum / static_cast<double>(rows) : 0.0},
+                        {"scan_ms_max", ms_max},
+                        {"skipped", pass.scans_without_odometry},
+                        {"seconds", seconds},
+                        {"warning", pass.error}};
+    std::cout << j.dump(2) << '\n';
+  } else {
+    std::printf("tnr repeat: %llu scans, %.1f %% localised (%llu rejected, %llu lost), %llu node switches over %zu nodes; %.1f ms per scan (max %.1f) -> %s\n",
+                static_cast<unsigned long long>(c.scans), 100 * share, static_cast<unsigned long long>(c.rejected),
+                static_cast<unsigned long long>(c.lost), static_cast<unsigned long long>(c.node_switches),
+                reader.nodes().size(), rows ? ms_sum / static_cast<double>(rows) : 0.0, ms_max, o.out.c_str());
+    if (!pass.error.empty()) std::printf("warning: %s\n", pass.error.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_repeat_command(CLI::App& root, CommandList& commands) {
+  auto o = std::make_shared<RepeatOptions>();
+  CLI::App* app = root.add_subcommand("repeat", "Repeat pass: localise each scan against a topometric map, write the trajectory");
+  app->add_option("--map", o->map, "The (pruned) map to localise against")->required();
+  app->add_option("--lidar", o->lidar, "Lidar source: pcap://FILE (or a .pcap path) or udp://HOST:PORT")->required();
+  app->add_option("--base", o->base, "Base source: candump://FILE (or a log path), can://IFACE or sim://")->required();
+  app->add_option("--out", o->out, "TRAJ.csv: one row per scan")->required();
+  app->add_option("--config", o->config, "Teach/repeat settings (default: the shipped teach_repeat.yaml)");
+  app->add_option("--lidar-config", o->lidar_config, "HDL-32E settings (default: the shipped hdl32e.yaml)");
+  app->add_option("--base-config", o->base_config, "Base settings (default: the shipped husky_a300.yaml)");
+  app->add_flag("--json", o->json, "Print the summary as one JSON object");
+  commands.push_back({app, [o] { return run_repeat(*o); }});
+}
+
 }  // namespace tnr::tools

@@ -1,6 +1,147 @@
-// Placeholder: `tnr teach` lands with issue 7.
+// tnr teach: a teach pass becomes a dense topometric map (seed 000, Section II).
+//   tnr teach --lidar pcap://teach/lidar.pcap --base candump://teach/base.candump --out dense.tnrmap
+// Scans are de-skewed by the wheel odometry and registered by ICP against the current node
+// with the odometry as prior; a node every 0.2 m or 5 deg (config/teach_repeat.yaml).
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <iostream>
+#include <memory>
+
+#include "tnr/base_settings.hpp"
 #include "tnr/cli_support.hpp"
+#include "tnr/config/config_file.hpp"
+#include "tnr/lidar_settings.hpp"
+#include "tnr/localisation/teach_mapper.hpp"
+#include "tnr/map_sources.hpp"
+#include "tnr/mapping/map_store.hpp"
+#include "tnr/teach_repeat_settings.hpp"
 
 namespace tnr::tools {
-void add_teach_command(CLI::App&, CommandList&) {}
+namespace {
+
+struct TeachOptions {
+  std::string lidar, base, out, config, lidar_config, base_config;
+  bool json = false;
+};
+
+std::string utc_now_iso8601() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+int run_teach(const TeachOptions& o) {
+  const char* name = "teach";
+  TeachRepeatSettings s;
+  LidarSettings lidar;
+  BaseSettings base;
+  try {
+    s = load_teach_repeat_settings(config_path(o.config, "teach_repeat.yaml"));
+    lidar = load_lidar_settings(config_path(o.lidar_config, "hdl32e.yaml"), default_config_dir());
+    base = load_base_settings(config_path(o.base_config, "husky_a300.yaml"));
+  } catch (const config::ConfigError& e) {
+    return fail(name, kExitUsage, e.what());
+  }
+  const Eigen::Isometry3d base_from_sensor = extrinsic_transform(base.lidar_extrinsic);
+
+  mapping::MapMetadata meta;
+  meta.extrinsic = base_from_sensor.matrix();
+  meta.icp_config = s.icp_text;
+  meta.elevation_config = s.elevation_text;
+  meta.teach_date = utc_now_iso8601();
+  meta.tnr_version = TNR_VERSION;
+  meta.source_captures = {o.lidar, o.base};
+  meta.extra["config.teach_repeat"] = s.text;
+  meta.extra["base_protocol"] = base.driver.protocol == fw::BaseProtocol::Lynx ? "lynx" : "puma";
+
+  mapping::MapWriter writer;
+  if (const mapping::MapStatus st = writer.open(o.out, meta); !st) return fail(name, kExitRuntime, st.error);
+
+  // Scans are at most one revolution at the assembler's slowest rotor speed.
+  const std::size_t capacity = drivers::scan_capacity_for(lidar.assembler);
+  loc::TeachMapper teach(s.teach, s.icp.icp, s.local_map, s.elevation, base_from_sensor, capacity);
+  mapping::MapNode node;
+  std::string store_error;
+  double icp_ms_sum = 0, icp_ms_max = 0;
+  std::uint64_t icp_runs = 0;
+  const auto wall0 = std::chrono::steady_clock::now();
+  const PassResult pass = run_pass(o.lidar, lidar, o.base, base, s.odometry_buffer,
+                                   [&](const fw::Scan& scan, const loc::OdometryTrack& odometry) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const loc::TeachStep step = teach.on_scan(scan, odometry);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (step.event != loc::TeachEvent::FirstNode) {
+      icp_ms_sum += ms;
+      icp_ms_max = std::max(icp_ms_max, ms);
+      ++icp_runs;
+    }
+    if (!step.new_node || !store_error.empty()) return;
+    const loc::TeachNode& n = teach.last_node();
+    node.id = n.id;
+    node.time_s = n.time_s;
+    node.pose = n.T_map_sensor;
+    node.local_map = *n.local_map;
+    if (const mapping::MapStatus st = writer.add_node(node); !st) store_error = st.error;
+    if (n.id > 0) {
+      mapping::MapEdge e;
+      e.from = n.id - 1;
+      e.to = n.id;
+      e.T_from_to = n.T_prev_this;
+      e.covariance = n.covariance;
+      if (const mapping::MapStatus st = writer.add_edge(e); !st && store_error.empty()) store_error = st.error;
+    }
+  });
+  if (!pass.error.empty() && pass.lidar.source.data_packets == 0)
+    return fail(name, pass.bad_input ? kExitUsage : kExitRuntime, pass.error);
+  if (!store_error.empty()) return fail(name, kExitRuntime, store_error);
+  const loc::TeachCounters& c = teach.counters();
+  if (c.nodes == 0) return fail(name, kExitRuntime, "no node was made: no scan with odometry in the inputs");
+  if (const mapping::MapStatus st = writer.commit(); !st) return fail(name, kExitRuntime, st.error);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+  if (o.json) {
+    nlohmann::json j = {{"out", o.out},
+                        {"scans", c.scans},
+                        {"nodes", c.nodes},
+                        {"edges", c.nodes - 1},
+                        {"route_length_m", c.distance_m},
+                        {"icp_accepted", c.icp_accepted},
+                        {"odometry_only", c.odometry_only},
+                        {"skipped", c.skipped + pass.scans_without_odometry},
+                        {"odometry_samples", pass.odometry_samples},
+                        {"scan_ms_mean", icp_runs ? icp_ms_sum / static_cast<double>(icp_runs) : 0.0},
+                        {"scan_ms_max", icp_ms_max},
+                        {"seconds", seconds},
+                        {"lidar", to_json(pass.lidar)},
+                        {"warning", pass.error}};
+    std::cout << j.dump(2) << '\n';
+  } else {
+    std::printf("tnr teach: %llu nodes over %.1f m from %llu scans (ICP accepted %llu, odometry only %llu, skipped %llu) in %.1f s -> %s\n",
+                static_cast<unsigned long long>(c.nodes), c.distance_m, static_cast<unsigned long long>(c.scans),
+                static_cast<unsigned long long>(c.icp_accepted), static_cast<unsigned long long>(c.odometry_only),
+                static_cast<unsigned long long>(c.skipped + pass.scans_without_odometry), seconds, o.out.c_str());
+    if (!pass.error.empty()) std::printf("warning: %s\n", pass.error.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_teach_command(CLI::App& root, CommandList& commands) {
+  auto o = std::make_shared<TeachOptions>();
+  CLI::App* app = root.add_subcommand("teach", "Teach pass: lidar + base odometry -> a dense topometric map (.tnrmap)");
+  app->add_option("--lidar", o->lidar, "Lidar source: pcap://FILE (or a .pcap path) or udp://HOST:PORT")->required();
+  app->add_option("--base", o->base, "Base source: candump://FILE (or a log path), can://IFACE or sim://")->required();
+  app->add_option("--out", o->out, "The dense map to write (atomically: an old file survives a failed run)")->required();
+  app->add_option("--config", o->config, "Teach/repeat settings (default: the shipped teach_repeat.yaml)");
+  app->add_option("--lidar-config", o->lidar_config, "HDL-32E settings (default: the shipped hdl32e.yaml)");
+  app->add_option("--base-config", o->base_config, "Base settings (default: the shipped husky_a300.yaml)");
+  app->add_flag("--json", o->json, "Print the summary as one JSON object");
+  commands.push_back({app, [o] { return run_teach(*o); }});
+}
+
 }  // namespace tnr::tools

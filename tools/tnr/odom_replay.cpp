@@ -7,7 +7,8 @@ bool OdomReplay::run(drivers::CanBus& bus) {
   drivers::TimedFrame f;
   double next_tick = 0;
   for (;;) {
-    const drivers::CanReadStatus st = bus.read(f, std::chrono::milliseconds(0));
+    if (stop && stop->load(std::memory_order_relaxed)) return true;
+    const drivers::CanReadStatus st = bus.read(f, read_timeout);
     if (st == drivers::CanReadStatus::Timeout) continue;
     if (st == drivers::CanReadStatus::Error) return false;
     if (st != drivers::CanReadStatus::Frame) return true;

@@ -3,6 +3,8 @@
 // `tnr demo` read it: frames to the driver, its watchdogs ticking every control period once
 // every controller has reported (as on the robot), and the faults it would have raised.
 #include <array>
+#include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <functional>
 
@@ -23,6 +25,9 @@ struct OdomReplay {
   double first = 0, last = 0;
   // Called after every frame that advanced the odometry (teach and repeat collect the track).
   std::function<void(double stamp_s, const drivers::Pose2&)> on_odometry;
+  // Live buses: how long one read waits, and a flag that ends run() early when set.
+  std::chrono::milliseconds read_timeout{0};
+  const std::atomic<bool>* stop = nullptr;
   std::uint32_t faults_seen = 0;
 };
 

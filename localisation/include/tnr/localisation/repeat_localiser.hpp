@@ -1,0 +1,106 @@
+#pragma once
+// The repeat pass (seed 000's assumption: the robot localises against the node *behind* it):
+// per scan, ICP of the de-skewed, classified scan against the current node's local map, from
+// the odometry prior; an acceptance test (ICP status, inlier ratio, residual, and the jump
+// from the prior); node switching as the robot passes the next node; and the lost state when
+// scans keep being rejected (DESIGN.md watchdog: rejected for 0.5 s => stop).
+//
+// Initialisation and re-acquisition accept a jump up to the tolerance ellipsoid the map was
+// pruned for (seed 000 eq. 1 semi-axes x, y, theta): inside it the pruned map is known to
+// localise, outside it nothing is promised, so a larger correction is refused, not believed.
+#include <Eigen/Geometry>
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+#include <vector>
+
+#include "tnr/firmware_iface/scan.hpp"
+#include "tnr/localisation/icp.hpp"
+#include "tnr/localisation/local_map_builder.hpp"
+#include "tnr/localisation/odometry_track.hpp"
+#include "tnr/localisation/taught_path.hpp"
+
+namespace tnr::loc {
+
+struct RepeatConfig {
+  double min_inlier_ratio = 0.5;
+  double max_residual_m = 0.15;
+  double max_jump_m = 0.3;          // tracking: ICP vs the odometry prior
+  double max_jump_rad = 0.1;
+  // Initial / re-acquisition tolerance (the prune ellipsoid, seed 000 eq. 1).
+  double acquire_x_m = 1.5, acquire_y_m = 0.75, acquire_theta_rad = 0.18;
+  double lost_after_s = 0.5;        // rejected this long: lost
+  int reacquire_scans = 3;          // accepted scans in a row to leave the lost state
+};
+
+enum class RepeatState : std::uint8_t {
+  Localised,  // this scan's ICP was accepted
+  Rejected,   // rejected, dead reckoning on odometry (not yet lost)
+  Lost,       // rejected for lost_after_s or more: the robot must stop
+};
+std::string_view to_string(RepeatState s) noexcept;
+
+// The taught map as repeat sees it: node poses and the source of their local maps.
+class LocalMapSource {
+ public:
+  virtual ~LocalMapSource() = default;
+  virtual std::size_t node_count() const = 0;
+  virtual std::uint32_t node_id(std::size_t index) const = 0;
+  virtual Eigen::Isometry3d node_pose(std::size_t index) const = 0;  // T_map_node (sensor at the node)
+  // Loads node `index`'s local map into `out`; false (and `error`) when it cannot.
+  virtual bool load(std::size_t index, mapping::FeatureCloud& out, std::string& error) = 0;
+};
+
+struct RepeatStep {
+  double time_s = 0;
+  RepeatState state = RepeatState::Rejected;
+  bool localised = false;
+  std::size_t node_index = 0;
+  std::uint32_t node_id = 0;
+  Eigen::Isometry3d T_node_sensor = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d T_map_sensor = Eigen::Isometry3d::Identity();
+  TrackCoordinates track;
+  IcpResult icp;
+  std::string_view reason;  // why rejected (static text), empty when localised
+  bool switched_node = false;
+};
+
+struct RepeatCounters {
+  std::uint64_t scans = 0, localised = 0, rejected = 0, lost = 0, node_switches = 0, load_failures = 0;
+};
+
+class RepeatLocaliser {
+ public:
+  RepeatLocaliser(const RepeatConfig& config, const IcpConfig& icp, const LocalMapConfig& local_map,
+                  const mapping::ElevationMapConfig& elevation, const Eigen::Isometry3d& base_from_sensor,
+                  std::size_t scan_capacity, LocalMapSource& map, TaughtPath path);
+
+  // Loads the first node; false (and error) when the map cannot be used.
+  bool start(std::string& error);
+  RepeatStep on_scan(const fw::Scan& scan, const OdometryTrack& odometry) noexcept;
+  const RepeatCounters& counters() const noexcept { return counters_; }
+
+ private:
+  bool switch_to(std::size_t index) noexcept;
+  bool within_acquire(const Eigen::Isometry3d& jump) const noexcept;
+
+  RepeatConfig config_;
+  Eigen::Isometry3d base_from_sensor_;
+  LocalMapSource& map_;
+  TaughtPath path_;
+  LocalMapBuilder builder_;
+  IcpTarget target_;
+  Icp icp_;
+  std::vector<Eigen::Vector3f> deskewed_;
+  mapping::FeatureCloud node_cloud_;
+  std::string load_error_;
+  RepeatCounters counters_;
+  std::size_t node_ = 0;
+  bool started_ = false, have_pose_ = false, acquiring_ = true;
+  Eigen::Isometry3d T_node_last_ = Eigen::Isometry3d::Identity();
+  double last_time_s_ = 0, rejected_since_s_ = -1;
+  int accepted_in_row_ = 0;
+  std::uint64_t seed_ = 1;
+};
+
+}  // namespace tnr::loc

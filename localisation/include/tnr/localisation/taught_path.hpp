@@ -1,0 +1,35 @@
+#pragma once
+// The taught path as a polyline in the map frame (the dense teach trajectory, or the kept
+// nodes' positions): signed cross-track and along-track of a position, as repeat reports them
+// and seed 001 uses them (cross-track positive to the left of the direction of travel).
+#include <Eigen/Core>
+#include <cstddef>
+#include <vector>
+
+namespace tnr::loc {
+
+struct TrackCoordinates {
+  double cross_track = 0;  // signed lateral offset, m, positive left
+  double along_track = 0;  // arc length from the path's start to the foot point, m
+  std::size_t segment = 0; // the segment the foot point lies on
+};
+
+class TaughtPath {
+ public:
+  TaughtPath() = default;
+  // Consecutive points closer than 1 mm are merged (a standing robot adds no direction).
+  explicit TaughtPath(const std::vector<Eigen::Vector2d>& points);
+  bool empty() const noexcept { return points_.size() < 2; }
+  std::size_t size() const noexcept { return points_.size(); }
+  double length() const noexcept { return cumulative_.empty() ? 0.0 : cumulative_.back(); }
+  const std::vector<Eigen::Vector2d>& points() const noexcept { return points_; }
+  // The nearest foot point over all segments (ends clamp: beyond the ends, along-track is
+  // clamped and cross-track is the signed distance to the end segment's line).
+  TrackCoordinates locate(const Eigen::Vector2d& p) const noexcept;
+
+ private:
+  std::vector<Eigen::Vector2d> points_;
+  std::vector<double> cumulative_;
+};
+
+}  // namespace tnr::loc

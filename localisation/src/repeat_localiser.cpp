@@ -1,0 +1,168 @@
+#include "tnr/localisation/repeat_localiser.hpp"
+
+#include <cmath>
+
+#include "tnr/localisation/deskew.hpp"
+#include "tnr/localisation/teach_mapper.hpp"
+
+namespace tnr::loc {
+
+std::string_view to_string(RepeatState s) noexcept {
+  switch (s) {
+    case RepeatState::Localised: return "localised";
+    case RepeatState::Rejected: return "rejected";
+    case RepeatState::Lost: return "lost";
+  }
+  return "?";
+}
+
+RepeatLocaliser::RepeatLocaliser(const RepeatConfig& config, const IcpConfig& icp, const LocalMapConfig& local_map,
+                                 const mapping::ElevationMapConfig& elevation, const Eigen::Isometry3d& base_from_sensor,
+                                 std::size_t scan_capacity, LocalMapSource& map, TaughtPath path)
+    : config_(config),
+      base_from_sensor_(base_from_sensor),
+      map_(map),
+      path_(std::move(path)),
+      builder_(local_map, elevation, scan_capacity),
+      target_(icp),
+      icp_(icp),
+      deskewed_(scan_capacity),
+      node_cloud_(icp.max_target_points),
+      seed_(icp.seed) {}
+
+bool RepeatLocaliser::start(std::string& error) {
+  if (map_.node_count() == 0) {
+    error = "the map has no nodes";
+    return false;
+  }
+  if (!switch_to(0)) {
+    error = load_error_;
+    return false;
+  }
+  started_ = true;
+  return true;
+}
+
+bool RepeatLocaliser::switch_to(std::size_t index) noexcept {
+  load_error_.clear();
+  if (!map_.load(index, node_cloud_, load_error_)) {
+    ++counters_.load_failures;
+    return false;
+  }
+  const IcpStatus st = target_.build(node_cloud_, map_.node_id(index) + 1);
+  if (st != IcpStatus::Ready && st != IcpStatus::Truncated) {
+    load_error_ = "node local map unusable for ICP";
+    ++counters_.load_failures;
+    return false;
+  }
+  node_ = index;
+  return true;
+}
+
+bool RepeatLocaliser::within_acquire(const Eigen::Isometry3d& jump) const noexcept {
+  // Inside the (x, y, theta) ellipsoid, the region LOCALISES was tested on.
+  const Eigen::Vector3d t = jump.translation();
+  const double yaw = std::atan2(jump.linear()(1, 0), jump.linear()(0, 0));
+  const double q = (t.x() / config_.acquire_x_m) * (t.x() / config_.acquire_x_m) +
+                   (t.y() / config_.acquire_y_m) * (t.y() / config_.acquire_y_m) +
+                   (yaw / config_.acquire_theta_rad) * (yaw / config_.acquire_theta_rad);
+  return q <= 1.0 && std::abs(t.z()) <= config_.acquire_y_m;
+}
+
+RepeatStep RepeatLocaliser::on_scan(const fw::Scan& scan, const OdometryTrack& odometry) noexcept {
+  RepeatStep step;
+  ++counters_.scans;
+  const double t = scan.info().end_time_s;
+  step.time_s = t;
+  step.node_index = node_;
+  step.node_id = started_ ? map_.node_id(node_) : 0;
+  auto reject = [&](std::string_view why) {
+    step.reason = why;
+    step.localised = false;
+    if (rejected_since_s_ < 0) rejected_since_s_ = t;
+    accepted_in_row_ = 0;
+    const bool lost = t - rejected_since_s_ >= config_.lost_after_s || !have_pose_;
+    step.state = lost ? RepeatState::Lost : RepeatState::Rejected;
+    if (lost) acquiring_ = true;
+    lost ? ++counters_.lost : ++counters_.rejected;
+  };
+  if (!started_) {
+    reject("not started");
+    return step;
+  }
+  if (odometry.empty()) {
+    reject("no odometry");
+    return step;
+  }
+  const DeskewStats ds = deskew_scan(scan, odometry, base_from_sensor_, t, deskewed_);
+  // The prior: the last pose moved by the odometry since (identity at the very start: the
+  // robot sets off from the taught start, within the acquisition ellipsoid).
+  const Eigen::Isometry3d prior = have_pose_ ? Eigen::Isometry3d(T_node_last_ * odometry_delta(odometry, base_from_sensor_, last_time_s_, t))
+                                             : Eigen::Isometry3d::Identity();
+  last_time_s_ = t;
+  T_node_last_ = prior;  // dead reckoning unless ICP is accepted below
+  step.T_node_sensor = prior;
+  step.T_map_sensor = map_.node_pose(node_) * prior;
+  if (ds.points < 100) {
+    reject("too few points in the scan");
+  } else {
+    const mapping::FeatureCloud& cloud = builder_.build({deskewed_.data(), ds.points}, step.T_map_sensor);
+    step.icp = icp_.align(target_, cloud, prior, seed_++);
+    const IcpResult& r = step.icp;
+    const Eigen::Isometry3d jump = prior.inverse() * r.T_target_source;
+    if (r.status != IcpStatus::Converged && r.status != IcpStatus::MaxIterations) {
+      reject(to_string(r.status));
+    } else if (r.inlier_ratio < config_.min_inlier_ratio) {
+      reject("inlier ratio below the minimum");
+    } else if (r.residual > config_.max_residual_m) {
+      reject("residual above the maximum");
+    } else if (acquiring_ ? !within_acquire(jump)
+                          : (translation_of(jump) > config_.max_jump_m || rotation_angle_of(jump) > config_.max_jump_rad)) {
+      reject("jump from the prior too large");
+    } else {
+      ++accepted_in_row_;
+      T_node_last_ = r.T_target_source;
+      step.T_node_sensor = r.T_target_source;
+      step.T_map_sensor = map_.node_pose(node_) * r.T_target_source;
+      have_pose_ = true;
+      const bool was_lost = rejected_since_s_ >= 0 && t - rejected_since_s_ >= config_.lost_after_s;
+      if (was_lost && accepted_in_row_ < config_.reacquire_scans) {
+        // Re-acquiring after being lost: the pose is used, but the robot is not yet declared
+        // localised until a few scans agree.
+        step.state = RepeatState::Lost;
+        step.reason = "re-acquiring";
+        ++counters_.lost;
+      } else {
+        step.state = RepeatState::Localised;
+        step.localised = true;
+        rejected_since_s_ = -1;
+        acquiring_ = false;
+        ++counters_.localised;
+      }
+    }
+  }
+  if (!have_pose_) {
+    // Never localised yet: stay at the start, do not dead-reckon from a guess.
+    T_node_last_ = Eigen::Isometry3d::Identity();
+  }
+  // Node switching: once the robot has passed the next node (its position projects beyond the
+  // next node along the edge), that node is the one behind it.
+  while (node_ + 1 < map_.node_count()) {
+    const Eigen::Vector3d here = step.T_map_sensor.translation();
+    const Eigen::Vector3d a = map_.node_pose(node_).translation(), b = map_.node_pose(node_ + 1).translation();
+    const Eigen::Vector2d d = (b - a).head<2>();
+    if (d.squaredNorm() < 1e-9 || (here - b).head<2>().dot(d) < 0) break;
+    const Eigen::Isometry3d T_map_node_old = map_.node_pose(node_);
+    if (!switch_to(node_ + 1)) break;
+    ++counters_.node_switches;
+    step.switched_node = true;
+    T_node_last_ = map_.node_pose(node_).inverse() * (T_map_node_old * T_node_last_);
+    step.T_node_sensor = map_.node_pose(node_).inverse() * step.T_map_sensor;
+  }
+  step.node_index = node_;
+  step.node_id = map_.node_id(node_);
+  step.track = path_.locate(step.T_map_sensor.translation().head<2>());
+  return step;
+}
+
+}  // namespace tnr::loc

@@ -1,0 +1,73 @@
+#include "tnr/teach_repeat_settings.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "tnr/config/config_file.hpp"
+#include "tnr/elevation_settings.hpp"
+
+namespace tnr::tools {
+namespace {
+
+std::string slurp(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+constexpr double kDeg = M_PI / 180.0;
+
+}  // namespace
+
+TeachRepeatSettings load_teach_repeat_settings(const std::filesystem::path& file) {
+  auto cfg = config::ConfigFile::load(file);
+  config::Section& root = cfg.root();
+  TeachRepeatSettings s;
+  s.file = file;
+  s.icp_file = root.path_to("icp", "icp.yaml");
+  s.elevation_file = root.path_to("elevation", "elevation.yaml");
+  if (auto m = root.optional_child("local_map")) {
+    s.local_map.classify = m->flag("classify", true);
+    s.local_map.max_range_m = m->real("max_range", 60.0, 1.0, 200.0);
+    s.local_map.max_points = static_cast<std::size_t>(m->integer("max_points", 40000, 100, 500000));
+    m->finish();
+  }
+  if (auto t = root.optional_child("teach")) {
+    loc::TeachConfig& c = s.teach;
+    c.node_spacing_m = t->real("node_spacing", 0.2, 0.01, 100.0);
+    c.node_angle_rad = t->real("node_angle_deg", 5.0, 0.1, 180.0) * kDeg;
+    c.icp_odometry = t->flag("icp_odometry", true);
+    c.max_prior_jump_m = t->real("max_prior_jump", 0.5, 0.0, 100.0);
+    c.max_prior_jump_rad = t->real("max_prior_jump_deg", 11.5, 0.0, 180.0) * kDeg;
+    c.min_inlier_ratio = t->real("min_inlier_ratio", 0.3, 0.0, 1.0);
+    s.odometry_buffer = static_cast<std::size_t>(t->integer("odometry_buffer", 4096, 16, 1 << 22));
+    t->finish();
+  }
+  if (auto r = root.optional_child("repeat")) {
+    loc::RepeatConfig& c = s.repeat;
+    c.min_inlier_ratio = r->real("min_inlier_ratio", 0.5, 0.0, 1.0);
+    c.max_residual_m = r->real("max_residual", 0.15, 0.0, 10.0);
+    c.max_jump_m = r->real("max_jump", 0.3, 0.0, 100.0);
+    c.max_jump_rad = r->real("max_jump_deg", 5.7, 0.0, 180.0) * kDeg;
+    c.lost_after_s = r->real("lost_after_s", 0.5, 0.0, 60.0);
+    c.reacquire_scans = static_cast<int>(r->integer("reacquire_scans", 3, 1, 1000));
+    c.acquire_x_m = r->real("acquire_x", 1.5, 0.01, 100.0);
+    c.acquire_y_m = r->real("acquire_y", 0.75, 0.01, 100.0);
+    c.acquire_theta_rad = r->real("acquire_theta_deg", 10.3, 0.1, 180.0) * kDeg;
+    r->finish();
+  }
+  root.finish();
+  s.icp = load_icp_settings(s.icp_file);
+  const ElevationSettings e = load_elevation_settings(s.elevation_file);
+  s.elevation = e.map;
+  // One voxel for everything ICP sees: `tnr icp`'s input grid is the local maps' grid.
+  s.local_map.voxel_m = s.icp.voxel_m > 0 ? s.icp.voxel_m : s.local_map.voxel_m;
+  s.text = slurp(file);
+  s.icp_text = slurp(s.icp_file);
+  s.elevation_text = slurp(s.elevation_file);
+  return s;
+}
+
+}  // namespace tnr::tools
