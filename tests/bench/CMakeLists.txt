@@ -31,3 +31,8 @@ target_compile_definitions(bench_icp PRIVATE TNR_TEST_DATA_DIR="${TNR_TEST_DATA_
 add_executable(bench_prune bench_prune.cpp)
 target_link_libraries(bench_prune PRIVATE tnr::localisation tnr_wiring tnr_sim benchmark::benchmark)
 target_compile_definitions(bench_prune PRIVATE TNR_TEST_DATA_DIR="${TNR_TEST_DATA_DIR}" TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")
+
+# The *.tnrmap store: write / load time per node, bytes per node (docs/BENCHMARKS.md).
+add_executable(bench_map_store bench_map_store.cpp)
+target_link_libraries(bench_map_store PRIVATE tnr::mapping tnr_wiring benchmark::benchmark)
+target_compile_definitions(bench_map_store PRIVATE TNR_TEST_DATA_DIR="${TNR_TEST_DATA_DIR}")
