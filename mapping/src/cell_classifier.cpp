@@ -63,7 +63,7 @@ PointClass ElevationMap::Impl::classify_slot(std::size_t slot) const noexcept {
   for (int dy = -r; dy <= r; ++dy) {
     for (int dx = -r; dx <= r; ++dx) {
       if (!grid.inside(i + dx, j + dy)) continue;
-      const Cell& q = cells[grid.storage(i + dx, j + dy)];
+      const Cell& q = cells[grid.storage_inside(i + dx, j + dy)];
       if (q.count < min_points) continue;
       // Edge (seed 002, Sec. 4): more than 20 cm above the neighbouring points, i.e. above the
       // lowest point of an adjacent cell (the foot of a curb, of a box, of a wall).
@@ -100,7 +100,7 @@ void ElevationMap::Impl::mark_neighbourhood_dirty(std::size_t slot) noexcept {
   for (int dy = -r; dy <= r; ++dy) {
     for (int dx = -r; dx <= r; ++dx) {
       if (!grid.inside(i + dx, j + dy)) continue;
-      const std::size_t s = grid.storage(i + dx, j + dy);
+      const std::size_t s = grid.storage_inside(i + dx, j + dy);
       Cell& q = cells[s];
       if (q.flags & detail::kDirty) continue;
       q.flags |= detail::kDirty;

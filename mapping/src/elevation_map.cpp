@@ -21,6 +21,7 @@ ElevationMap::Impl::Impl(const ElevationMapConfig& c) : config(c) {
   config.min_points_per_cell = std::max(config.min_points_per_cell, 1);
   config.features_per_class = std::max(config.features_per_class, 0);
   grid.resolution = config.resolution_m;
+  grid.inv_resolution = 1.0 / config.resolution_m;
   grid.n = std::max(1, static_cast<int>(std::lround(config.size_m / config.resolution_m)));
   grid.centre_on(0.0, 0.0);
   interval_capacity = config.max_intervals;
@@ -43,7 +44,7 @@ ElevationMap::Impl::Impl(const ElevationMapConfig& c) : config(c) {
 bool ElevationMap::Impl::fuse(float x, float y, float z, float range) noexcept {
   const std::int64_t i = grid.lattice(x), j = grid.lattice(y);
   if (!grid.inside(i, j)) return false;
-  const std::size_t slot = grid.storage(i, j);
+  const std::size_t slot = grid.storage_inside(i, j);
   Cell& c = cells[slot];
   if (c.count == 0) ++observed;
   // Sensor model (seed 002, Fig. 3): the height variance grows linearly with the beam's range.

@@ -14,13 +14,14 @@ namespace tnr::mapping::detail {
 
 struct GridIndex {
   double resolution = 0.1;
+  double inv_resolution = 10.0;
   int n = 0;               // cells per side
   std::int64_t min_i = 0;  // lattice index of the window's lowest column (x)
   std::int64_t min_j = 0;  // ... and row (y)
 
   // Far-off or non-finite coordinates map to a lattice index no window contains.
   std::int64_t lattice(double v) const noexcept {
-    const double f = std::floor(v / resolution);
+    const double f = std::floor(v * inv_resolution);
     return f > -1e15 && f < 1e15 ? static_cast<std::int64_t>(f) : std::int64_t{1} << 62;
   }
   bool inside(std::int64_t i, std::int64_t j) const noexcept {
@@ -29,6 +30,13 @@ struct GridIndex {
   static int wrap(std::int64_t i, int n) noexcept {
     const std::int64_t m = i % n;
     return static_cast<int>(m < 0 ? m + n : m);
+  }
+  // storage() for a cell known to be inside: no division (the insert loop's hot path).
+  std::size_t storage_inside(std::int64_t i, std::int64_t j) const noexcept {
+    int si = static_cast<int>(i - min_i) + off_i, sj = static_cast<int>(j - min_j) + off_j;
+    if (si >= n) si -= n;
+    if (sj >= n) sj -= n;
+    return static_cast<std::size_t>(sj) * static_cast<std::size_t>(n) + static_cast<std::size_t>(si);
   }
   std::size_t storage(std::int64_t i, std::int64_t j) const noexcept {
     return static_cast<std::size_t>(wrap(j, n)) * static_cast<std::size_t>(n) +
@@ -43,7 +51,10 @@ struct GridIndex {
   void centre_on(double x, double y) noexcept {
     min_i = lattice(x) - n / 2;
     min_j = lattice(y) - n / 2;
+    off_i = wrap(min_i, n);
+    off_j = wrap(min_j, n);
   }
+  int off_i = 0, off_j = 0;  // storage column/row of the window's lowest corner
 };
 
 }  // namespace tnr::mapping::detail
