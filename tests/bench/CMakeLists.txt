@@ -27,6 +27,17 @@ target_compile_definitions(bench_elevation_map PRIVATE TNR_TEST_DATA_DIR="${TNR_
 add_executable(bench_icp bench_icp.cpp)
 target_link_libraries(bench_icp PRIVATE tnr::localisation tnr_wiring benchmark::benchmark)
 target_compile_definitions(bench_icp PRIVATE TNR_TEST_DATA_DIR="${TNR_TEST_DATA_DIR}" TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")
+# The peer (Debian's libopen3d-dev), optional: compiled in only when found.
+find_package(Open3D QUIET)
+if(Open3D_FOUND)
+  target_link_libraries(bench_icp PRIVATE Open3D::Open3D)
+  target_compile_definitions(bench_icp PRIVATE TNR_HAVE_OPEN3D=1)
+endif()
+# Seed 002 Fig. 15: classified vs unclassified ICP from random displaced starts (docs/icp.md).
+add_executable(icp_displacement_study icp_displacement_study.cpp)
+target_link_libraries(icp_displacement_study PRIVATE tnr::localisation tnr_wiring tnr_sim)
+target_include_directories(icp_displacement_study PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit)
+target_compile_definitions(icp_displacement_study PRIVATE TNR_TEST_DATA_DIR="${TNR_TEST_DATA_DIR}" TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")
 
 add_executable(bench_prune bench_prune.cpp)
 target_link_libraries(bench_prune PRIVATE tnr::localisation tnr_wiring tnr_sim benchmark::benchmark)
