@@ -16,6 +16,11 @@ add_library(tnr_teach_repeat STATIC
   src/taught_path.cpp
   src/repeat_localiser.cpp
   src/prune.cpp
+  src/localisability_graph.cpp
+  src/fewest_nodes_path.cpp
+  src/compound_edge.cpp
+  src/node_cloud_cache.cpp
+  src/prune_study.cpp
 )
 target_include_directories(tnr_teach_repeat PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tnr_teach_repeat PUBLIC tnr_icp tnr_elevation tnr_topomap tnr::firmware_iface

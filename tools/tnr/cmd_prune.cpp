@@ -1,6 +1,357 @@
-// Placeholder: `tnr prune` lands with issue 7.
+// tnr prune DENSE.tnrmap -o PRUNED.tnrmap [--x 1.5 --y 0.75 --theta 0.18 --eps-pos 0.2
+//           --eps-angle 0.09 --samples 25] [--threads N] [--report R.json] [--plot P.png]
+//           [--json] [--config icp.yaml]
+// tnr prune DENSE.tnrmap --study NODE [--study-out F.csv] [--repeats 50] [--plot P.png]
+//
+// Seed 000's offline pruner (docs/prune.md): LOCALISES over the localisability graph with the
+// early stop, Dijkstra, the kept nodes' edges compounded (eq. 3). The dense map is read node by
+// node through a bounded cache; the pruned map keeps the metadata and records the parameters.
+// --study writes Fig. 6 (e_t, e_r against distance, undisturbed, over repeated sub-samplings).
+#include <algorithm>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <stop_token>
+
 #include "tnr/cli_support.hpp"
+#include "tnr/config/config_file.hpp"
+#include "tnr/icp_settings.hpp"
+#include "tnr/localisation/prune.hpp"
+#include "tnr/localisation/prune_study.hpp"
+#include "tnr/localisation/voxel_grid.hpp"
+#include "tnr/mapping/map_store.hpp"
+#include "tnr/png_image.hpp"
+#include "tnr/prune_plot.hpp"
+#include "tnr/stop_signals.hpp"
 
 namespace tnr::tools {
-void add_prune_command(CLI::App&, CommandList&) {}
+namespace {
+
+constexpr const char* kName = "prune";
+
+struct PruneOptions {
+  std::string map, out, report, plot, config, study_out;
+  double x = 1.5, y = 0.75, theta = 0.18, eps_pos = 0.2, eps_angle = 0.09;
+  int samples = 25, threads = 1, repeats = 50;
+  std::uint64_t seed = 1;
+  std::size_t max_reach = 0, cache = 64, study_pairs = 0;
+  std::int64_t study = -1;
+  bool json = false, quiet = false;
+  // Which LOCALISES options the command line set (the rest come from --config's `localises`).
+  CLI::Option *x_opt = nullptr, *y_opt = nullptr, *theta_opt = nullptr, *eps_pos_opt = nullptr,
+              *eps_angle_opt = nullptr, *samples_opt = nullptr, *seed_opt = nullptr;
+};
+
+// Bad input (a corrupt node, a broken chain): exit 2 with the reason.
+struct BadInput : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// The dense map, open for reading: the chain's edges in node order and a loader of local maps
+// as ICP inputs (voxelised like every other ICP input, config/icp.yaml `input.voxel`).
+struct DenseMap {
+  mapping::MapReader reader;
+  std::mutex reader_mutex;  // one MapReader serves all workers, one load at a time
+  std::vector<loc::RelativeEdge> chain;
+  std::size_t max_points = 0;
+  double voxel_m = 0;
+
+  mapping::FeatureCloud load(std::size_t index) {
+    const std::uint32_t id = reader.nodes()[index].id;
+    mapping::MapNode node;
+    {
+      std::lock_guard lock(reader_mutex);
+      if (auto s = reader.load_node(id, node); !s) throw BadInput(s.error);
+    }
+    if (!(voxel_m > 0)) return std::move(node.local_map);
+    mapping::FeatureCloud out(node.local_map.size());
+    loc::VoxelGrid grid(node.local_map.size());
+    grid.downsample(node.local_map, voxel_m, out);
+    return out;
+  }
+};
+
+// Opens the map and checks it is a chain: nodes by id, one edge from each to the next.
+std::string open_dense(const std::string& path, DenseMap& dense) {
+  if (auto s = dense.reader.open(path); !s) return path + ": " + s.error;
+  const auto& nodes = dense.reader.nodes();
+  if (nodes.empty()) return path + ": the map has no nodes";
+  std::map<std::pair<std::uint32_t, std::uint32_t>, const mapping::MapEdge*> by_ends;
+  for (const auto& e : dense.reader.edges()) by_ends[{e.from, e.to}] = &e;
+  for (std::size_t i = 0; i + 1 < nodes.size(); ++i) {
+    const auto it = by_ends.find({nodes[i].id, nodes[i + 1].id});
+    if (it == by_ends.end())
+      return path + ": not a chain: no edge from node " + std::to_string(nodes[i].id) + " to node " +
+             std::to_string(nodes[i + 1].id);
+    dense.chain.push_back({it->second->T_from_to, it->second->covariance});
+  }
+  for (const auto& n : nodes) dense.max_points = std::max<std::size_t>(dense.max_points, n.points);
+  return {};
+}
+
+std::string ids_text(const std::vector<std::uint32_t>& ids) {
+  std::string s;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    if (i) s += ',';
+    s += std::to_string(ids[i]);
+  }
+  return s;
+}
+
+std::string file_text(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::vector<Eigen::Vector2d> node_positions(const mapping::MapReader& reader) {
+  std::vector<Eigen::Vector2d> xy;
+  for (const auto& n : reader.nodes()) xy.push_back(n.pose.translation().head<2>());
+  return xy;
+}
+
+int run_study(const PruneOptions& o, DenseMap& dense, const IcpSettings& settings, loc::NodeCloudCache& cache) {
+  const auto& nodes = dense.reader.nodes();
+  const auto it = std::find_if(nodes.begin(), nodes.end(),
+                               [&](const mapping::NodeInfo& n) { return static_cast<std::int64_t>(n.id) == o.study; });
+  if (it == nodes.end()) return fail(kName, kExitUsage, "--study: no node " + std::to_string(o.study) + " in " + o.map);
+  loc::StudyConfig sc;
+  sc.node = static_cast<std::size_t>(it - nodes.begin());
+  sc.max_pairs = o.study_pairs;
+  sc.repeats = o.repeats;
+  sc.seed = o.seed_opt->count() ? o.seed : settings.localises.seed;
+  sc.threads = o.threads;
+  const auto rows = loc::study_error_vs_distance(dense.chain, cache.source(), settings.icp, sc);
+
+  std::ofstream file;
+  if (!o.study_out.empty()) {
+    file.open(o.study_out);
+    if (!file) return fail(kName, kExitRuntime, "cannot write " + o.study_out);
+  }
+  std::ostream& out = o.study_out.empty() ? std::cout : file;
+  out << "reference_id,node_id,distance_m,repeat,status,e_t_m,e_r_rad\n";
+  std::vector<prune_plot::StudyPoint> points;
+  for (const auto& r : rows) {
+    out << it->id << ',' << nodes[r.l].id << ',' << r.distance_m << ',' << r.repeat << ',' << loc::to_string(r.status)
+        << ',' << r.e_t << ',' << r.e_r << '\n';
+    points.push_back({r.distance_m, r.e_t, r.e_r});
+  }
+  if (!out) return fail(kName, kExitRuntime, "cannot write " + (o.study_out.empty() ? "stdout" : o.study_out));
+  if (!o.plot.empty()) {
+    const double eps_pos = o.eps_pos_opt->count() ? o.eps_pos : settings.localises.eps_pos_m;
+    const double eps_angle = o.eps_angle_opt->count() ? o.eps_angle : settings.localises.eps_angle_rad;
+    const auto img = prune_plot::study_plot(points, eps_pos, eps_angle,
+                                            "ICP error vs distance from node " + std::to_string(it->id) + ", " +
+                                                std::to_string(sc.repeats) + " repeats, E = I");
+    if (auto e = img.write(o.plot); !e.empty()) return fail(kName, kExitRuntime, e);
+  }
+  return kExitOk;
+}
+
+int run_prune(PruneOptions& o) {
+  IcpSettings settings;
+  try {
+    settings = load_icp_settings(config_path(o.config, "icp.yaml"));
+  } catch (const config::ConfigError& e) {
+    return fail(kName, kExitUsage, e.what());
+  }
+  if (o.study < 0 && o.out.empty()) return fail(kName, kExitUsage, "-o PRUNED.tnrmap is required (or --study NODE)");
+
+  DenseMap dense;
+  if (auto e = open_dense(o.map, dense); !e.empty()) return fail(kName, kExitUsage, e);
+  dense.voxel_m = settings.voxel_m;
+  loc::PruneConfig pc;
+  pc.icp = settings.icp;
+  pc.icp.max_source_points = std::max(pc.icp.max_source_points, dense.max_points);
+  pc.icp.max_target_points = std::max(pc.icp.max_target_points, dense.max_points);
+  settings.icp = pc.icp;
+  pc.localises = settings.localises;
+  if (o.x_opt->count()) pc.localises.x_m = o.x;
+  if (o.y_opt->count()) pc.localises.y_m = o.y;
+  if (o.theta_opt->count()) pc.localises.theta_rad = o.theta;
+  if (o.eps_pos_opt->count()) pc.localises.eps_pos_m = o.eps_pos;
+  if (o.eps_angle_opt->count()) pc.localises.eps_angle_rad = o.eps_angle;
+  if (o.samples_opt->count()) pc.localises.samples = o.samples;
+  if (o.seed_opt->count()) pc.localises.seed = o.seed;
+  pc.threads = o.threads;
+  pc.max_reach = o.max_reach;
+  // The workers' references sit near each other: a few dozen clouds cover them.
+  loc::NodeCloudCache cache([&](std::size_t i) { return dense.load(i); },
+                            std::max<std::size_t>(o.cache, 2 * static_cast<std::size_t>(o.threads) + 2));
+
+  StopSignals signals;  // before any worker thread exists, so they inherit the blocked mask
+  try {
+    if (o.study >= 0) return run_study(o, dense, settings, cache);
+
+    std::stop_source stop;
+    std::size_t last_percent = 0;
+    const auto progress = [&](const loc::GraphProgress& p) {
+      if (signals.requested()) stop.request_stop();
+      const std::size_t percent = 100 * p.references_done / std::max<std::size_t>(p.references_total, 1);
+      if (!o.quiet && !o.json && percent >= last_percent + 10) {
+        last_percent = percent;
+        std::cerr << "tnr prune: " << percent << " % of references, " << p.pairs_tested << " pairs, "
+                  << p.icp_calls << " ICPs\n";
+      }
+    };
+    const loc::PruneResult r = loc::prune(dense.chain, cache.source(), pc, progress, stop.get_token());
+    if (r.graph.cancelled) return fail(kName, kExitRuntime, "interrupted; nothing written");
+
+    const auto& nodes = dense.reader.nodes();
+    std::vector<std::uint32_t> kept_ids, dropped_ids;
+    std::vector<bool> kept_mask(nodes.size(), false);
+    for (std::size_t i : r.kept) kept_mask[i] = true;
+    for (std::size_t i = 0; i < nodes.size(); ++i) (kept_mask[i] ? kept_ids : dropped_ids).push_back(nodes[i].id);
+
+    // The pruned map: the metadata kept, the parameters and the node ids recorded.
+    mapping::MapMetadata meta = dense.reader.metadata();
+    const auto put = [&](const std::string& k, const std::string& v) { meta.extra["prune." + k] = v; };
+    const auto num = [](double v) { return prune_plot::fmt("%.17g", v); };
+    put("source_map", o.map);
+    put("x", num(pc.localises.x_m));
+    put("y", num(pc.localises.y_m));
+    put("theta", num(pc.localises.theta_rad));
+    put("eps_pos", num(pc.localises.eps_pos_m));
+    put("eps_angle", num(pc.localises.eps_angle_rad));
+    put("samples", std::to_string(pc.localises.samples));
+    put("seed", std::to_string(pc.localises.seed));
+    put("max_reach", std::to_string(pc.max_reach));
+    put("icp_config", file_text(settings.file.string()));
+    put("nodes_before", std::to_string(nodes.size()));
+    put("kept_ids", ids_text(kept_ids));
+    put("pruned_ids", ids_text(dropped_ids));
+    mapping::MapWriter writer;
+    if (auto s = writer.open(o.out, meta); !s) return fail(kName, kExitRuntime, o.out + ": " + s.error);
+    for (std::size_t i : r.kept) {
+      mapping::MapNode node;
+      {
+        std::lock_guard lock(dense.reader_mutex);
+        if (auto s = dense.reader.load_node(nodes[i].id, node); !s) return fail(kName, kExitUsage, o.map + ": " + s.error);
+      }
+      if (auto s = writer.add_node(node); !s) return fail(kName, kExitRuntime, o.out + ": " + s.error);
+    }
+    for (std::size_t e = 0; e < r.edges.size(); ++e) {
+      mapping::MapEdge edge;
+      edge.from = nodes[r.kept[e]].id;
+      edge.to = nodes[r.kept[e + 1]].id;
+      edge.T_from_to = r.edges[e].T;
+      edge.covariance = r.edges[e].covariance;
+      if (auto s = writer.add_edge(edge); !s) return fail(kName, kExitRuntime, o.out + ": " + s.error);
+    }
+    if (auto s = writer.commit(); !s) return fail(kName, kExitRuntime, o.out + ": " + s.error);
+
+    const std::vector<std::size_t> all = [&] {
+      std::vector<std::size_t> v(nodes.size());
+      for (std::size_t i = 0; i < v.size(); ++i) v[i] = i;
+      return v;
+    }();
+    const auto edges = r.graph.edges();
+    nlohmann::json summary;
+    summary["map"] = o.map;
+    summary["out"] = o.out;
+    summary["nodes_before"] = nodes.size();
+    summary["nodes_after"] = r.kept.size();
+    summary["fraction_kept"] = static_cast<double>(r.kept.size()) / static_cast<double>(nodes.size());
+    summary["icp_calls"] = r.graph.icp_calls();
+    summary["seconds"] = r.seconds;
+    summary["spacing_before_m"] = loc::mean_spacing_m(dense.chain, all);
+    summary["spacing_after_m"] = loc::mean_spacing_m(dense.chain, r.kept);
+    summary["route_length_m"] = loc::route_distances(dense.chain).back();
+    summary["pairs_tested"] = r.graph.tested.size();
+    summary["graph_edges"] = edges.size();
+    summary["kept_ids"] = kept_ids;
+    summary["threads"] = pc.threads;
+    summary["parameters"] = {{"x", pc.localises.x_m},         {"y", pc.localises.y_m},
+                             {"theta", pc.localises.theta_rad}, {"eps_pos", pc.localises.eps_pos_m},
+                             {"eps_angle", pc.localises.eps_angle_rad}, {"samples", pc.localises.samples},
+                             {"seed", pc.localises.seed},       {"max_reach", pc.max_reach}};
+    summary["cloud_loads"] = cache.loads();
+
+    if (!o.report.empty()) {
+      nlohmann::json rep = summary;
+      nlohmann::json pairs = nlohmann::json::array();
+      for (const auto& p : r.graph.tested)
+        pairs.push_back({{"k", nodes[p.k].id},
+                         {"l", nodes[p.l].id},
+                         {"localises", p.verdict.localises},
+                         {"max_e_t", p.verdict.max_e_t},
+                         {"max_e_r", p.verdict.max_e_r},
+                         {"icp_calls", p.verdict.icp_calls}});
+      rep["pairs"] = std::move(pairs);
+      nlohmann::json gedges = nlohmann::json::array();
+      for (const auto& [k, l] : edges) gedges.push_back({nodes[k].id, nodes[l].id});
+      rep["edges"] = std::move(gedges);
+      rep["node_ids"] = [&] {
+        std::vector<std::uint32_t> v;
+        for (const auto& n : nodes) v.push_back(n.id);
+        return v;
+      }();
+      std::ofstream f(o.report);
+      f << rep.dump(1) << '\n';
+      if (!f) return fail(kName, kExitRuntime, "cannot write " + o.report);
+    }
+    if (!o.plot.empty()) {
+      const auto img = prune_plot::route_plot(node_positions(dense.reader), kept_mask,
+                                              "tnr prune: " + std::to_string(r.kept.size()) + " of " +
+                                                  std::to_string(nodes.size()) + " nodes kept");
+      if (auto e = img.write(o.plot); !e.empty()) return fail(kName, kExitRuntime, e);
+    }
+    if (o.json) {
+      std::cout << summary.dump() << '\n';
+    } else {
+      std::cout << o.out << ": kept " << r.kept.size() << " of " << nodes.size() << " nodes ("
+                << prune_plot::fmt("%.1f", 100.0 * summary["fraction_kept"].get<double>()) << " %), "
+                << r.graph.icp_calls() << " ICPs in " << prune_plot::fmt("%.1f", r.seconds) << " s; spacing "
+                << prune_plot::fmt("%.3f", summary["spacing_before_m"].get<double>()) << " -> "
+                << prune_plot::fmt("%.3f", summary["spacing_after_m"].get<double>()) << " m\n";
+    }
+    return kExitOk;
+  } catch (const BadInput& e) {
+    return fail(kName, kExitUsage, o.map + ": " + e.what());
+  } catch (const std::exception& e) {
+    return fail(kName, kExitRuntime, e.what());
+  }
+}
+
+}  // namespace
+
+void add_prune_command(CLI::App& root, CommandList& commands) {
+  auto o = std::make_shared<PruneOptions>();
+  CLI::App* app = root.add_subcommand(
+      "prune", "Keep the fewest nodes of a dense map that still localise (seed 000: LOCALISES, Dijkstra)");
+  app->add_option("map", o->map, "The dense map (*.tnrmap)")->required();
+  app->add_option("-o,--out", o->out, "The pruned map to write");
+  o->x_opt = app->add_option("--x", o->x, "Disturbance ellipsoid semi-axis along x, metres (eq. 1)")
+                 ->check(CLI::NonNegativeNumber);
+  o->y_opt = app->add_option("--y", o->y, "Semi-axis along y, metres")->check(CLI::NonNegativeNumber);
+  o->theta_opt = app->add_option("--theta", o->theta, "Semi-axis in heading, radians")->check(CLI::NonNegativeNumber);
+  o->eps_pos_opt = app->add_option("--eps-pos", o->eps_pos, "Largest translation error, metres (eq. 8)")
+                       ->check(CLI::PositiveNumber);
+  o->eps_angle_opt = app->add_option("--eps-angle", o->eps_angle, "Largest rotation error, radians (eq. 8)")
+                         ->check(CLI::PositiveNumber);
+  o->samples_opt = app->add_option("--samples", o->samples, "Disturbances P per LOCALISES")->check(CLI::Range(1, 10000));
+  o->seed_opt = app->add_option("--seed", o->seed, "Sub-sampling seed (default: the config's localises.seed)");
+  app->add_option("--threads", o->threads, "Worker threads (the result does not depend on it)")
+      ->check(CLI::Range(1, 256));
+  app->add_option("--max-reach", o->max_reach, "Test l only up to k + N (0: no bound, the seed's choice)");
+  app->add_option("--cache", o->cache, "Local maps held in memory at most");
+  app->add_option("--report", o->report, "Write the whole localisability graph as JSON");
+  app->add_option("--plot", o->plot, "Write a PNG: the route with kept and dropped nodes (with --study: Fig. 6)");
+  app->add_option("--config", o->config, "ICP settings (default: the shipped icp.yaml)");
+  app->add_option("--study", o->study, "Fig. 6 instead of pruning: errors vs distance from node ID")
+      ->check(CLI::NonNegativeNumber);
+  app->add_option("--study-out", o->study_out, "The --study CSV (default: stdout)");
+  app->add_option("--repeats", o->repeats, "--study: sub-sampling repeats (the seed: 50)")->check(CLI::Range(1, 100000));
+  app->add_option("--study-pairs", o->study_pairs, "--study: at most N nodes after NODE (0: to the end)");
+  app->add_flag("--json", o->json, "Print one JSON object on stdout");
+  app->add_flag("-q,--quiet", o->quiet, "No progress on stderr");
+  commands.push_back({app, [o] { return run_prune(*o); }});
+}
+
 }  // namespace tnr::tools

@@ -1,0 +1,75 @@
+#pragma once
+// The offline pruner of seed 000 (Section III): the localisability graph with LOCALISES by ICP
+// (localises.hpp, eq. 1-8), Dijkstra from the first node to the last (localisability_graph.hpp),
+// and the kept nodes' edges compounded (compound_edge.hpp, eq. 3).
+//
+// Inputs are plain: the dense chain's edges and a CloudSource for the local maps, so the map
+// store, the tests and the benchmark feed it alike.
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <stop_token>
+#include <vector>
+
+#include "tnr/localisation/compound_edge.hpp"
+#include "tnr/localisation/icp_config.hpp"
+#include "tnr/localisation/localisability_graph.hpp"
+#include "tnr/localisation/localises.hpp"
+#include "tnr/localisation/node_cloud_cache.hpp"
+
+namespace tnr::loc {
+
+struct PruneConfig {
+  IcpConfig icp;
+  // x, y, theta, eps_pos, eps_angle, samples (P), seed. Its `threads` is ignored: the pruner
+  // runs each LOCALISES on one worker and parallelises over references (threads below).
+  LocalisesConfig localises;
+  int threads = 1;
+  std::size_t max_reach = 0;  // > 0: pairs (k, l) only for l <= k + max_reach (0: no bound)
+  // Stop a pair at its first failed disturbance: eq. (8) is a conjunction, so the verdict is the
+  // same and a failing pair costs fewer ICPs; its max e_t / e_r then cover the samples that ran.
+  bool stop_at_first_failed_sample = true;
+};
+
+// LOCALISES(n_k, n_l) by ICP: k's IcpTarget built once per reference and reused over its l.
+// One per worker thread. `dense` and `clouds` must outlive it.
+class LocalisesPairTester final : public PairTester {
+ public:
+  LocalisesPairTester(std::span<const RelativeEdge> dense, CloudSource clouds, const PruneConfig& config);
+  void set_reference(std::size_t k) override;
+  PairVerdict test(std::size_t l) override;
+
+ private:
+  std::span<const RelativeEdge> dense_;
+  CloudSource clouds_;
+  Localises localises_;
+  IcpTarget target_;
+  std::uint64_t seed_;
+  std::size_t k_ = 0;
+  bool target_ready_ = false;
+};
+
+// The seed of node k's reference sub-sampling (so a reference is the same whichever worker
+// builds it).
+std::uint64_t reference_seed(std::uint64_t seed, std::size_t k) noexcept;
+
+struct PruneResult {
+  LocalisabilityGraph graph;
+  std::vector<std::size_t> kept;     // ascending, first and last included
+  std::vector<RelativeEdge> edges;   // between consecutive kept nodes (eq. 3)
+  double seconds = 0;                // wall time of the graph and the path
+};
+
+// Prunes a dense chain of dense.size() + 1 nodes. A cancelled run (options.stop) returns the
+// graph so far with graph.cancelled set and no kept nodes.
+PruneResult prune(std::span<const RelativeEdge> dense, const CloudSource& clouds, const PruneConfig& config,
+                  const std::function<void(const GraphProgress&)>& progress = {}, std::stop_token stop = {});
+
+// Mean distance between consecutive listed nodes, from the dense chain's translations (the
+// seed's "sum of distances between successive nodes"); 0 with fewer than two nodes.
+double mean_spacing_m(std::span<const RelativeEdge> dense, std::span<const std::size_t> nodes);
+// The route length from node 0 to each node (size dense.size() + 1).
+std::vector<double> route_distances(std::span<const RelativeEdge> dense);
+
+}  // namespace tnr::loc
