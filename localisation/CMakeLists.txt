@@ -13,6 +13,7 @@ add_library(tnr_teach_repeat STATIC
   src/deskew.cpp
   src/local_map_builder.cpp
   src/teach_mapper.cpp
+  src/prior_fusion.cpp
   src/taught_path.cpp
   src/repeat_localiser.cpp
   src/prune.cpp

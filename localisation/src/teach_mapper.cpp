@@ -62,8 +62,8 @@ TeachStep TeachMapper::on_scan(const fw::Scan& scan, const OdometryTrack& odomet
   }
 
   // The prior: the last pose moved by the odometry since.
-  const Eigen::Isometry3d prior = have_node_ ? Eigen::Isometry3d(T_node_last_ * odometry_delta(odometry, base_from_sensor_, last_time_s_, t))
-                                             : Eigen::Isometry3d::Identity();
+  const Eigen::Isometry3d increment = odometry_delta(odometry, base_from_sensor_, last_time_s_, t);
+  const Eigen::Isometry3d prior = have_node_ ? Eigen::Isometry3d(T_node_last_ * increment) : Eigen::Isometry3d::Identity();
   const Eigen::Isometry3d T_map_prior = have_node_ ? Eigen::Isometry3d(node_.T_map_sensor * prior)
                                                    : Eigen::Isometry3d(*odometry.pose(t) * base_from_sensor_);
   const mapping::FeatureCloud& cloud = builder_.build({deskewed_.data(), ds.points}, T_map_prior);
@@ -84,7 +84,8 @@ TeachStep TeachMapper::on_scan(const fw::Scan& scan, const OdometryTrack& odomet
       accepted = (step.icp.status == IcpStatus::Converged || step.icp.status == IcpStatus::MaxIterations) &&
                  step.icp.inlier_ratio >= config_.min_inlier_ratio && translation_of(jump) <= config_.max_prior_jump_m &&
                  rotation_angle_of(jump) <= config_.max_prior_jump_rad;
-      if (accepted) T_node_scan = step.icp.T_target_source;
+      if (accepted)
+        T_node_scan = config_.fuse_prior ? fuse_with_prior(step.icp, prior, increment, config_.prior) : step.icp.T_target_source;
     }
     step.event = accepted ? TeachEvent::Tracked : TeachEvent::OdometryOnly;
     accepted ? ++counters_.icp_accepted : ++counters_.odometry_only;

@@ -1,6 +1,180 @@
-// Placeholder: `tnr eval` lands with issue 7.
+// tnr eval: a repeat run (TRAJ.csv from `tnr repeat`) against the simulator's ground truth.
+//   tnr eval --traj traj.csv --map pruned.tnrmap --truth repeat/groundtruth.csv --teach-truth teach/groundtruth.csv
+// The map frame is tied to the world by node 0: its scan was taken at a known time of the
+// teach pass, whose true pose the teach ground truth gives. Then every localised scan's pose
+// is compared with the truth, and its cross-track with the true offset from the taught path.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
 #include "tnr/cli_support.hpp"
+#include "tnr/localisation/taught_path.hpp"
+#include "tnr/map_sources.hpp"
+#include "tnr/mapping/map_store.hpp"
 
 namespace tnr::tools {
-void add_eval_command(CLI::App&, CommandList&) {}
+namespace {
+
+struct EvalOptions {
+  std::string traj, map, truth, teach_truth;
+  double max_error = 0.2;
+  bool json = false;
+};
+
+struct Truth {
+  std::vector<std::array<double, 7>> rows;  // t x y z roll pitch yaw (the base)
+  Eigen::Isometry3d base_at(double t) const {
+    auto it = std::lower_bound(rows.begin(), rows.end(), t, [](const auto& r, double v) { return r[0] < v; });
+    if (it == rows.end()) it = rows.end() - 1;
+    if (it != rows.begin() && it->at(0) - t > t - (it - 1)->at(0)) --it;
+    const auto& r = *it;
+    return extrinsic_transform({r[1], r[2], r[3], r[4], r[5], r[6]});
+  }
+};
+
+bool read_truth(const std::string& file, Truth& out, std::string& error) {
+  std::ifstream in(file);
+  if (!in) return error = "cannot read " + file, false;
+  std::string line;
+  std::getline(in, line);
+  if (line.rfind("t,x,y,z,roll,pitch,yaw", 0) != 0) return error = file + ": not a ground-truth CSV (header t,x,y,z,roll,pitch,yaw)", false;
+  while (std::getline(in, line)) {
+    std::array<double, 7> r{};
+    if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &r[0], &r[1], &r[2], &r[3], &r[4], &r[5], &r[6]) != 7)
+      return error = file + ": malformed row: " + line, false;
+    out.rows.push_back(r);
+  }
+  if (out.rows.size() < 2) return error = file + ": fewer than two rows", false;
+  return true;
+}
+
+struct TrajRow {
+  double t = 0;
+  std::uint32_t node = 0;
+  bool localised = false;
+  double x, y, z, roll, pitch, yaw, cross_track, along_track;
+  std::string state;
+};
+
+bool read_traj(const std::string& file, std::vector<TrajRow>& out, std::string& error) {
+  std::ifstream in(file);
+  if (!in) return error = "cannot read " + file, false;
+  std::string line;
+  std::getline(in, line);
+  if (line.rfind("t,node,localised,x,y,z,roll,pitch,yaw,cross_track,along_track", 0) != 0)
+    return error = file + ": not a TRAJ.csv from tnr repeat", false;
+  while (std::getline(in, line)) {
+    TrajRow r;
+    int loc = 0;
+    char state[32] = {0};
+    if (std::sscanf(line.c_str(), "%lf,%u,%d,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%31[^,]", &r.t, &r.node, &loc, &r.x, &r.y, &r.z,
+                    &r.roll, &r.pitch, &r.yaw, &r.cross_track, &r.along_track, state) != 12)
+      return error = file + ": malformed row: " + line, false;
+    r.localised = loc != 0;
+    r.state = state;
+    out.push_back(r);
+  }
+  return true;
+}
+
+int run_eval(const EvalOptions& o) {
+  const char* name = "eval";
+  std::string error;
+  Truth truth, teach_truth;
+  std::vector<TrajRow> traj;
+  if (!read_truth(o.truth, truth, error) || !read_truth(o.teach_truth, teach_truth, error) || !read_traj(o.traj, traj, error))
+    return fail(name, kExitUsage, error);
+  mapping::MapReader reader;
+  if (const mapping::MapStatus st = reader.open(o.map); !st) return fail(name, kExitUsage, st.error);
+  if (reader.nodes().empty()) return fail(name, kExitUsage, o.map + ": no nodes");
+  Eigen::Isometry3d base_from_sensor;
+  base_from_sensor.matrix() = reader.metadata().extrinsic;
+  const mapping::NodeInfo& n0 = reader.nodes().front();
+  const Eigen::Isometry3d T_world_map = teach_truth.base_at(n0.time_s) * base_from_sensor * n0.pose.inverse();
+
+  // The taught path, true: the teach pass's sensor positions.
+  std::vector<Eigen::Vector2d> taught;
+  for (const auto& r : teach_truth.rows)
+    taught.push_back((extrinsic_transform({r[1], r[2], r[3], r[4], r[5], r[6]}) * base_from_sensor).translation().head<2>());
+  const loc::TaughtPath path(taught);
+
+  std::size_t localised = 0, wrong = 0, lost = 0;
+  double pos_sum = 0, pos_max = 0, map_sum = 0, map_max = 0, yaw_sum = 0, yaw_max = 0, ct_sum = 0, ct_max = 0, true_ct_sum = 0;
+  for (const TrajRow& r : traj) {
+    if (r.state == "lost") ++lost;
+    if (!r.localised) continue;
+    const mapping::NodeInfo* n = reader.find(r.node);
+    if (!n) return fail(name, kExitUsage, o.traj + ": node " + std::to_string(r.node) + " is not in " + o.map);
+    // What repeat estimates is the pose relative to the node; its truth is the repeat pose in the
+    // frame of the node's true teach pose. (The map frame itself drifts along the route with
+    // teach's odometry, as every teach-and-repeat map does: that is reported separately.)
+    const Eigen::Isometry3d est_rel = extrinsic_transform({r.x, r.y, r.z, r.roll, r.pitch, r.yaw});
+    const Eigen::Isometry3d tru = truth.base_at(r.t) * base_from_sensor;
+    const Eigen::Isometry3d tru_rel = (teach_truth.base_at(n->time_s) * base_from_sensor).inverse() * tru;
+    const double e_pos = (est_rel.translation() - tru_rel.translation()).head<2>().norm();
+    const Eigen::Matrix3d dR = tru_rel.linear().transpose() * est_rel.linear();
+    const Eigen::Isometry3d est = T_world_map * n->pose * est_rel;
+    const double e_map = (est.translation() - tru.translation()).head<2>().norm();
+    map_sum += e_map;
+    map_max = std::max(map_max, e_map);
+    const double e_yaw = std::abs(std::atan2(dR(1, 0), dR(0, 0)));
+    const double true_ct = path.locate(tru.translation().head<2>()).cross_track;
+    const double e_ct = std::abs(r.cross_track - true_ct);
+    ++localised;
+    wrong += e_pos > o.max_error;
+    pos_sum += e_pos;
+    pos_max = std::max(pos_max, e_pos);
+    yaw_sum += e_yaw;
+    yaw_max = std::max(yaw_max, e_yaw);
+    ct_sum += e_ct;
+    ct_max = std::max(ct_max, e_ct);
+    true_ct_sum += true_ct;
+  }
+  const double k = localised ? 1.0 / static_cast<double>(localised) : 0.0;
+  nlohmann::json j = {{"scans", traj.size()},
+                      {"localised", localised},
+                      {"localised_fraction", traj.empty() ? 0.0 : static_cast<double>(localised) / static_cast<double>(traj.size())},
+                      {"lost", lost},
+                      {"wrong", wrong},
+                      {"max_error_m", o.max_error},
+                      {"position_error_mean_m", pos_sum * k},
+                      {"position_error_max_m", pos_max},
+                      {"yaw_error_mean_rad", yaw_sum * k},
+                      {"yaw_error_max_rad", yaw_max},
+                      {"cross_track_error_mean_m", ct_sum * k},
+                      {"cross_track_error_max_m", ct_max},
+                      {"true_cross_track_mean_m", true_ct_sum * k},
+                      {"map_frame_error_mean_m", map_sum * k},
+                      {"map_frame_error_max_m", map_max}};
+  if (o.json) {
+    std::cout << j.dump(2) << '\n';
+  } else {
+    std::printf("tnr eval: %zu of %zu scans localised (%zu lost, %zu wrong by more than %.2f m)\n", localised, traj.size(),
+                lost, wrong, o.max_error);
+    std::printf("error relative to the node: position mean %.3f m, max %.3f m; yaw mean %.2f deg, max %.2f deg\n",
+                pos_sum * k, pos_max, yaw_sum * k * 180 / M_PI, yaw_max * 180 / M_PI);
+    std::printf("map-frame position error (teach drift included): mean %.3f m, max %.3f m\n", map_sum * k, map_max);
+    std::printf("cross-track error mean %.3f m, max %.3f m (true offset from the taught path: mean %.3f m)\n", ct_sum * k,
+                ct_max, true_ct_sum * k);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_eval_command(CLI::App& root, CommandList& commands) {
+  auto o = std::make_shared<EvalOptions>();
+  CLI::App* app = root.add_subcommand("eval", "Compare a repeat run (TRAJ.csv) with the simulator's ground truth");
+  app->add_option("--traj", o->traj, "TRAJ.csv written by tnr repeat")->required();
+  app->add_option("--map", o->map, "The map the run localised against")->required();
+  app->add_option("--truth", o->truth, "The repeat pass's groundtruth.csv (tnr sim)")->required();
+  app->add_option("--teach-truth", o->teach_truth, "The teach pass's groundtruth.csv (ties the map to the world)")->required();
+  app->add_option("--max-error", o->max_error, "A localised scan farther than this from the truth counts as wrong (m)");
+  app->add_flag("--json", o->json, "Print the figures as one JSON object");
+  commands.push_back({app, [o] { return run_eval(*o); }});
+}
+
 }  // namespace tnr::tools

@@ -18,6 +18,7 @@
 #include "tnr/localisation/icp.hpp"
 #include "tnr/localisation/local_map_builder.hpp"
 #include "tnr/localisation/odometry_track.hpp"
+#include "tnr/localisation/prior_fusion.hpp"
 
 namespace tnr::loc {
 
@@ -30,6 +31,8 @@ struct TeachConfig {
   double max_prior_jump_rad = 0.2;
   double min_inlier_ratio = 0.3;
   bool icp_odometry = true;  // false: odometry alone places the nodes
+  bool fuse_prior = true;    // fuse ICP with the odometry increment (prior_fusion.hpp)
+  OdometryPriorModel prior;
 };
 
 enum class TeachEvent : std::uint8_t {
