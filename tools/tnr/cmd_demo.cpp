@@ -1,8 +1,17 @@
-// tnr demo: the main job on a built-in default: a simulated route (the hallway), taught and
-// repeated 0.5 m to the left, each pass decoded and its odometry checked against the ground
-// truth. (Teach mapping, pruning and repeat localisation join it as their issues land.)
+// tnr demo: the main job on a built-in default. A simulated route (the hallway) is driven twice,
+// a teach pass and a repeat pass 0.5 m to the left; then, with the same commands a user runs,
+// `tnr teach` makes the dense map, `tnr prune` keeps the nodes that still localise, `tnr repeat`
+// localises the repeat pass on the pruned map and `tnr eval` compares it with the ground truth.
+// The summary names the folder with the maps, the trajectory and the plots.
 // `tnr demo --capture FILE` decodes a real capture instead and prints one line per scan.
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <fstream>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -28,6 +37,8 @@ struct DemoOptions {
   std::string config;
   std::string out;      // empty: a fresh temporary folder (kept, and printed)
   std::string world = "hallway";
+  double offset = 0.5;  // the repeat pass, metres to the left of the taught route
+  int threads = 2;
   bool json = false;
 };
 
@@ -110,142 +121,128 @@ int run_capture_demo(const DemoOptions& o) {
   return kExitOk;
 }
 
-class CountingSink final : public drivers::ScanSink {
- public:
-  void on_scan(fw::Scan& scan) override {
-    ++scans;
-    complete += scan.info().complete();
-    points += scan.size();
+// One `tnr` subcommand run as a child process (the very same binary), its stdout kept in
+// `out_file`: the demo runs exactly the commands a user would, with their contracts.
+int run_tnr_step(const std::vector<std::string>& args, const std::filesystem::path& out_file, double& seconds) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = ::fork();
+  if (pid < 0) return -1;
+  if (pid == 0) {
+    const int fd = ::open(out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd < 0) ::_exit(127);
+    ::dup2(fd, 1);
+    ::close(fd);
+    std::vector<char*> argv;
+    std::string self = "tnr";
+    argv.push_back(self.data());
+    std::vector<std::string> copy = args;
+    for (std::string& a : copy) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    ::execv("/proc/self/exe", argv.data());
+    ::_exit(127);
   }
-  std::uint64_t scans = 0, complete = 0, points = 0;
-};
-
-struct PassSummary {
-  nlohmann::json meta;
-  CaptureSummary capture;
-  CountingSink scans;
-  double odom_x = 0, odom_y = 0, odom_yaw = 0, truth_x = 0, truth_y = 0, truth_yaw = 0;
-  double cross_track = 0;  // mean signed distance of the true path from the route (m, left +)
-  std::uint32_t faults = 0;
-};
-
-// One pass over groundtruth.csv: its first and last rows, and the mean cross-track error.
-bool read_truth(const std::filesystem::path& file, const std::vector<sim::Waypoint>& route, std::array<double, 7>& first,
-                std::array<double, 7>& last, double& mean_cross_track) {
-  std::FILE* f = std::fopen(file.c_str(), "r");
-  if (!f) return false;
-  char line[256];
-  long n = 0;
-  double sum = 0;
-  std::array<double, 7> row{};
-  while (std::fgets(line, sizeof line, f)) {  // the header does not scan as numbers
-    if (std::sscanf(line, "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &row[0], &row[1], &row[2], &row[3], &row[4], &row[5], &row[6]) != 7)
-      continue;
-    if (n++ == 0) first = row;
-    last = row;
-    sum += sim::cross_track(route, row[1], row[2]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
-  std::fclose(f);
-  mean_cross_track = n ? sum / static_cast<double>(n) : 0;
-  return n > 0;
+  seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
 }
 
-int run_pass(const DemoOptions& o, const std::filesystem::path& dir, const char* pass, double offset,
-             const LidarSettings& lidar, const BaseSettings& base, PassSummary& out) {
-  SimRequest req;
-  req.world = o.world;
-  req.pass = pass;
-  req.offset = offset;
-  req.seed = 1;
-  req.out = dir.string();
-  req.config = o.config;
-  std::string error;
-  if (const int code = simulate_route_files(req, out.meta, error); code != kExitOk) return fail("demo", code, error);
-  bool bad = false;
-  if (!decode_capture((dir / "lidar.pcap").string(), lidar, 0.0, out.scans, out.capture, error, bad))
-    return fail("demo", kExitRuntime, error);
-  drivers::CanOpenResult bus = open_base_bus("candump://" + (dir / "base.candump").string(), base, 0.0);
-  if (!bus.bus) return fail("demo", kExitRuntime, bus.error);
-  OdomReplay replay(base);
-  if (!replay.run(*bus.bus)) return fail("demo", kExitRuntime, std::string(bus.bus->message()));
-  out.faults = replay.faults_seen;
-  const auto& p = replay.driver.odometry().pose();
-  out.odom_x = p.x;
-  out.odom_y = p.y;
-  out.odom_yaw = p.yaw;
-  std::array<double, 7> a{}, b{};
-  const sim::World world = sim::World::load(out.meta["world_file"].get<std::string>(), req.seed, req.seed);
-  if (!read_truth(dir / "groundtruth.csv", world.route(), a, b, out.cross_track))
-    return fail("demo", kExitRuntime, "no ground truth in " + dir.string());
-  // The truth's end, in the frame of its start (odometry starts at the origin, x forward).
-  const double dx = b[1] - a[1], dy = b[2] - a[2], c = std::cos(a[6]), s = std::sin(a[6]);
-  out.truth_x = c * dx + s * dy;
-  out.truth_y = -s * dx + c * dy;
-  out.truth_yaw = std::remainder(b[6] - a[6], 2 * M_PI);
-  return kExitOk;
+nlohmann::json read_json(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  return j.is_discarded() ? nlohmann::json::object() : j;
 }
 
 int run_demo(const DemoOptions& o) {
   if (!o.capture.empty()) return run_capture_demo(o);
   const char* name = "demo";
-  LidarSettings lidar;
-  BaseSettings base;
-  try {
-    lidar = load_lidar_settings(config_path("", "hdl32e.yaml"), default_config_dir());
-    base = load_base_settings(config_path(o.config, "husky_a300.yaml"));
-  } catch (const config::ConfigError& e) {
-    return fail(name, kExitUsage, e.what());
-  }
   std::filesystem::path root = o.out;
   if (root.empty()) {
     std::string tmpl = (std::filesystem::temp_directory_path() / "tnr-demo-XXXXXX").string();
     if (!::mkdtemp(tmpl.data())) return fail(name, kExitRuntime, "cannot create a temporary folder");
     root = tmpl;
   }
-  struct Pass {
-    const char* name;
-    double offset;
-    PassSummary s;
+  std::error_code ec;
+  std::filesystem::create_directories(root, ec);
+  const std::string r = root.string();
+  auto step = [&](const char* what, const std::vector<std::string>& args, nlohmann::json& out, double& secs) -> int {
+    if (!o.json) std::fprintf(stderr, "tnr demo: %s ...\n", what);
+    const std::filesystem::path file = root / (std::string(what) + ".json");
+    const int code = run_tnr_step(args, file, secs);
+    if (code != 0)
+      return fail(name, kExitRuntime, std::string(what) + " failed (exit " + std::to_string(code) + "; its output is in " + file.string() + ")");
+    out = read_json(file);
+    return kExitOk;
   };
-  std::array<Pass, 2> passes{{{"teach", 0.0, {}}, {"repeat", 0.5, {}}}};
-  for (Pass& p : passes) {
-    if (const int code = run_pass(o, root / p.name, p.name, p.offset, lidar, base, p.s); code != kExitOk) return code;
-  }
+  nlohmann::json sim_teach, sim_repeat, teach, prune, repeat, eval, elevation;
+  double t_sim_teach = 0, t_sim_repeat = 0, t_teach = 0, t_prune = 0, t_repeat = 0, t_eval = 0, t_elev = 0;
+  const std::string offset = std::to_string(o.offset);
+  std::vector<std::string> base_cfg;
+  if (!o.config.empty()) base_cfg = {"--base-config", o.config};
+  auto with = [](std::vector<std::string> a, const std::vector<std::string>& b) {
+    a.insert(a.end(), b.begin(), b.end());
+    return a;
+  };
+  if (int c = step("simulate_teach", with({"sim", "--world", o.world, "--pass", "teach", "--out", r + "/teach", "--json"},
+                                          o.config.empty() ? std::vector<std::string>{} : std::vector<std::string>{"--config", o.config}),
+                   sim_teach, t_sim_teach))
+    return c;
+  if (int c = step("simulate_repeat", with({"sim", "--world", o.world, "--pass", "repeat", "--offset", offset, "--out", r + "/repeat", "--json"},
+                                           o.config.empty() ? std::vector<std::string>{} : std::vector<std::string>{"--config", o.config}),
+                   sim_repeat, t_sim_repeat))
+    return c;
+  if (int c = step("teach", with({"teach", "--lidar", "pcap://" + r + "/teach/lidar.pcap", "--base", "candump://" + r + "/teach/base.candump",
+                                  "--out", r + "/dense.tnrmap", "--json"}, base_cfg),
+                   teach, t_teach))
+    return c;
+  if (int c = step("prune", {"prune", r + "/dense.tnrmap", "-o", r + "/pruned.tnrmap", "--threads", std::to_string(o.threads),
+                             "--report", r + "/prune_report.json", "--plot", r + "/prune.png", "--json"},
+                   prune, t_prune))
+    return c;
+  if (int c = step("repeat", with({"repeat", "--map", r + "/pruned.tnrmap", "--lidar", "pcap://" + r + "/repeat/lidar.pcap", "--base",
+                                   "candump://" + r + "/repeat/base.candump", "--out", r + "/traj.csv", "--json"}, base_cfg),
+                   repeat, t_repeat))
+    return c;
+  if (int c = step("eval", {"eval", "--traj", r + "/traj.csv", "--map", r + "/pruned.tnrmap", "--truth", r + "/repeat/groundtruth.csv",
+                            "--teach-truth", r + "/teach/groundtruth.csv", "--json"},
+                   eval, t_eval))
+    return c;
+  if (int c = step("elevation", {"elevation", "--scan", "pcap://" + r + "/teach/lidar.pcap#50", "--out", r + "/elevation.csv", "--png",
+                                 r + "/elevation.png", "--json"},
+                   elevation, t_elev))
+    return c;
+
   if (o.json) {
-    nlohmann::json j;
-    j["world"] = o.world;
-    j["out"] = root.string();
-    for (const Pass& p : passes) {
-      std::array<char, 128> buf{};
-      j[p.name] = {{"meta", p.s.meta},
-                   {"scans", p.s.scans.scans},
-                   {"complete_scans", p.s.scans.complete},
-                   {"points", p.s.scans.points},
-                   {"dropped", p.s.capture.dropped()},
-                   {"odometry", {{"x", p.s.odom_x}, {"y", p.s.odom_y}, {"yaw", p.s.odom_yaw}}},
-                   {"truth", {{"x", p.s.truth_x}, {"y", p.s.truth_y}, {"yaw", p.s.truth_yaw}}},
-                   {"cross_track_m", p.s.cross_track},
-                   {"faults", drivers::describe_faults(p.s.faults, buf)}};
-    }
+    nlohmann::json j = {{"world", o.world},
+                        {"offset_m", o.offset},
+                        {"out", r},
+                        {"simulate", {{"teach", sim_teach}, {"repeat", sim_repeat}}},
+                        {"teach", teach},
+                        {"prune", prune},
+                        {"repeat", repeat},
+                        {"eval", eval},
+                        {"elevation", elevation},
+                        {"seconds", {{"simulate", t_sim_teach + t_sim_repeat}, {"teach", t_teach}, {"prune", t_prune}, {"repeat", t_repeat}}}};
     std::cout << j.dump(2) << '\n';
     return kExitOk;
   }
-  std::printf("tnr demo: a Husky with an HDL-32E on the simulated %s route (files in %s)\n", o.world.c_str(),
-              root.c_str());
-  std::printf("(teach mapping, pruning and repeat localisation join this demo as their issues land)\n\n");
-  std::printf("%-7s %7s %12s %8s %7s %9s %7s %10s %22s %22s %8s\n", "pass", "offset", "cross-track", "seconds",
-              "metres", "packets", "scans", "points", "odometry end (x, y)", "truth end (x, y)", "drift");
-  for (const Pass& p : passes) {
-    const auto& s = p.s;
-    std::printf("%-7s %6.2fm %11.2fm %7.1fs %6.1fm %9llu %7llu %10llu %10.2f, %6.2f m   %10.2f, %6.2f m   %6.3fm\n",
-                p.name, p.offset, s.cross_track, s.meta["seconds"].get<double>(), s.meta["distance_m"].get<double>(),
-                static_cast<unsigned long long>(s.capture.source.data_packets),
-                static_cast<unsigned long long>(s.scans.scans), static_cast<unsigned long long>(s.scans.points),
-                s.odom_x, s.odom_y, s.truth_x, s.truth_y, std::hypot(s.odom_x - s.truth_x, s.odom_y - s.truth_y));
-  }
-  std::printf("\nboth passes decoded with nothing dropped: %s; base faults: teach %s, repeat %s\n",
-              passes[0].s.capture.dropped() + passes[1].s.capture.dropped() == 0 ? "yes" : "NO",
-              passes[0].s.faults ? "some" : "none", passes[1].s.faults ? "some" : "none");
+  auto num = [](const nlohmann::json& j, const char* k) { return j.contains(k) && j[k].is_number() ? j[k].get<double>() : 0.0; };
+  std::printf("\ntnr demo: teach, prune and repeat on the simulated %s route (files in %s)\n\n", o.world.c_str(), r.c_str());
+  std::printf("  simulate  teach pass %.1f m, repeat pass %.2f m to the left      (%.1f s)\n", num(sim_teach, "distance_m"), o.offset,
+              t_sim_teach + t_sim_repeat);
+  std::printf("  teach     %.0f scans -> %.0f nodes over %.1f m, ICP accepted %.0f, %.1f ms per scan   (%.1f s)\n", num(teach, "scans"),
+              num(teach, "nodes"), num(teach, "route_length_m"), num(teach, "icp_accepted"), num(teach, "scan_ms_mean"), t_teach);
+  std::printf("  prune     %.0f -> %.0f nodes (%.1f %% kept), spacing %.2f -> %.2f m, %.0f ICP calls   (%.1f s)\n", num(prune, "nodes_before"),
+              num(prune, "nodes_after"), 100 * num(prune, "fraction_kept"), num(prune, "spacing_before_m"), num(prune, "spacing_after_m"),
+              num(prune, "icp_calls"), t_prune);
+  std::printf("  repeat    %.0f scans, %.1f %% localised (%.0f lost), %.1f ms per scan (max %.1f)   (%.1f s)\n", num(repeat, "scans"),
+              100 * num(repeat, "localised_fraction"), num(repeat, "lost"), num(repeat, "scan_ms_mean"), num(repeat, "scan_ms_max"), t_repeat);
+  std::printf("  eval      cross-track error mean %.3f m, max %.3f m (true offset %.3f m); pose error vs node mean %.3f m, max %.3f m; %.0f wrong\n",
+              num(eval, "cross_track_error_mean_m"), num(eval, "cross_track_error_max_m"), num(eval, "true_cross_track_mean_m"),
+              num(eval, "position_error_mean_m"), num(eval, "position_error_max_m"), num(eval, "wrong"));
+  std::printf("\n  plots: %s/prune.png (kept and dropped nodes), %s/elevation.png (the elevation map of one teach scan)\n", r.c_str(), r.c_str());
+  std::printf("  trajectory: %s/traj.csv; maps: %s/dense.tnrmap, %s/pruned.tnrmap\n", r.c_str(), r.c_str(), r.c_str());
   return kExitOk;
 }
 
@@ -256,6 +253,8 @@ void add_demo_command(CLI::App& root, CommandList& commands) {
   CLI::App* app = root.add_subcommand("demo", "Run the main job on the built-in default and print a summary");
   app->add_option("--capture", o->capture, "Decode this real capture instead (e.g. " TNR_DEMO_CAPTURE ")");
   app->add_option("--world", o->world, "The simulated world")->capture_default_str();
+  app->add_option("--offset", o->offset, "The repeat pass's lateral offset from the taught route (m, left +)")->capture_default_str();
+  app->add_option("--threads", o->threads, "Threads for prune")->capture_default_str();
   app->add_option("--out", o->out, "Where the passes' files go (default: a new temporary folder)");
   app->add_option("--config", o->config, "With --capture: lidar settings YAML; else base settings YAML");
   app->add_flag("--json", o->json, "Print the summary as JSON");
