@@ -18,7 +18,7 @@ teach:
   odometry_buffer: 4096    # odometry samples held for de-skewing (ring)
 repeat:
   min_inlier_ratio: 0.5    # acceptance test of each scan's ICP
-  max_residual: 0.15       # RMS of the kept pairs
+  max_residual: 0.25       # RMS of the kept pairs (within the ICP gate of icp.yaml)
   max_jump: 0.3            # from the odometry prior while tracking
   max_jump_deg: 5.7
   lost_after_s: 0.5        # rejected this long: lost (DESIGN.md watchdog)

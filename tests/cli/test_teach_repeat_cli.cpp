@@ -1,1 +1,113 @@
-// Placeholder: tests land with their issue.
+// tnr teach / prune / repeat / eval end to end on simulated passes, through the CLI contracts
+// (flags, JSON fields, TRAJ.csv columns, exit codes), as a user's script would drive them.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+namespace {
+
+using tnr::test::run_tnr;
+using tnr::test::TempDir;
+
+nlohmann::json json_of(const tnr::test::CommandResult& r) { return nlohmann::json::parse(r.out); }
+
+class TeachRepeatCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir();
+    const std::string d = dir_->path().string();
+    auto r = run_tnr("sim --world hallway --pass teach --seconds 10 --out " + d + "/teach");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    r = run_tnr("sim --world hallway --pass repeat --offset 0.5 --seconds 10 --out " + d + "/repeat");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    teach_ = new tnr::test::CommandResult(run_tnr("teach --lidar pcap://" + d + "/teach/lidar.pcap --base candump://" + d +
+                                                  "/teach/base.candump --out " + d + "/dense.tnrmap --json"));
+  }
+  static void TearDownTestSuite() {
+    delete teach_;
+    delete dir_;
+  }
+  static std::string d() { return dir_->path().string(); }
+  static TempDir* dir_;
+  static tnr::test::CommandResult* teach_;
+};
+TempDir* TeachRepeatCli::dir_ = nullptr;
+tnr::test::CommandResult* TeachRepeatCli::teach_ = nullptr;
+
+TEST_F(TeachRepeatCli, TeachWritesADenseMapThatInspectDescribes) {
+  ASSERT_EQ(teach_->exit_code, 0) << teach_->err;
+  const auto t = json_of(*teach_);
+  EXPECT_GT(t["nodes"].get<int>(), 20);
+  EXPECT_EQ(t["edges"].get<int>(), t["nodes"].get<int>() - 1);
+  EXPECT_EQ(t["odometry_only"].get<int>(), 0);
+  const auto r = run_tnr("inspect " + d() + "/dense.tnrmap --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = json_of(r);
+  EXPECT_EQ(j["nodes"], t["nodes"]);
+  EXPECT_GE(j["spacing_min_m"].get<double>(), 0.2 - 1e-9);  // config: a node every 0.2 m
+  EXPECT_LT(j["spacing_max_m"].get<double>(), 0.35);
+  EXPECT_LT(j["bytes_per_node"].get<double>(), 1e6 / 4);  // seed 000: ~1 MB per node
+}
+
+TEST_F(TeachRepeatCli, PrunedMapStillLocalisesTheRepeatAtItsOffset) {
+  ASSERT_EQ(teach_->exit_code, 0) << teach_->err;
+  // 6 disturbances instead of 25 keep the test short; the path through LOCALISES is the same.
+  auto p = run_tnr("prune " + d() + "/dense.tnrmap -o " + d() + "/pruned.tnrmap --samples 6 --threads 2 --json");
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  const auto pj = json_of(p);
+  EXPECT_LE(pj["nodes_after"].get<int>(), pj["nodes_before"].get<int>());
+  auto r = run_tnr("repeat --map " + d() + "/pruned.tnrmap --lidar pcap://" + d() + "/repeat/lidar.pcap --base candump://" + d() +
+                   "/repeat/base.candump --out " + d() + "/traj.csv --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rj = json_of(r);
+  EXPECT_GE(rj["localised_fraction"].get<double>(), 0.98);
+  const std::string traj = tnr::test::read_text(dir_->path() / "traj.csv");
+  EXPECT_EQ(traj.rfind("t,node,localised,x,y,z,roll,pitch,yaw,cross_track,along_track", 0), 0u);
+  auto e = run_tnr("eval --traj " + d() + "/traj.csv --map " + d() + "/pruned.tnrmap --truth " + d() +
+                   "/repeat/groundtruth.csv --teach-truth " + d() + "/teach/groundtruth.csv --json");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const auto ej = json_of(e);
+  EXPECT_NEAR(ej["true_cross_track_mean_m"].get<double>(), 0.5, 0.05);
+  EXPECT_LT(ej["cross_track_error_mean_m"].get<double>(), 0.05);  // the issue: within 5 cm
+  EXPECT_LT(ej["cross_track_error_max_m"].get<double>(), 0.10);
+  EXPECT_EQ(ej["wrong"].get<int>(), 0);
+}
+
+TEST(TeachRepeatFar, AnOffsetFarOutsideTheToleranceIsReportedLostNeverWrong) {
+  TempDir dir;
+  const std::string d = dir.path().string();
+  ASSERT_EQ(run_tnr("sim --world terrace --pass teach --seconds 4 --out " + d + "/teach").exit_code, 0);
+  ASSERT_EQ(run_tnr("sim --world terrace --pass repeat --offset 2.5 --seconds 2 --out " + d + "/repeat").exit_code, 0);
+  ASSERT_EQ(run_tnr("teach --lidar " + d + "/teach/lidar.pcap --base " + d + "/teach/base.candump --out " + d + "/m.tnrmap").exit_code, 0);
+  auto r = run_tnr("repeat --map " + d + "/m.tnrmap --lidar " + d + "/repeat/lidar.pcap --base " + d + "/repeat/base.candump --out " + d +
+                   "/traj.csv --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(json_of(r)["localised"].get<int>(), 0);
+  EXPECT_GT(json_of(r)["lost"].get<int>(), 0);
+  auto e = run_tnr("eval --traj " + d + "/traj.csv --map " + d + "/m.tnrmap --truth " + d + "/repeat/groundtruth.csv --teach-truth " + d +
+                   "/teach/groundtruth.csv --json");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  EXPECT_EQ(json_of(e)["wrong"].get<int>(), 0);
+}
+
+TEST(TeachRepeatInput, BadInputIsRefusedWithExitTwoAndTheOldMapSurvives) {
+  TempDir dir;
+  const std::string d = dir.path().string();
+  tnr::test::write_text(dir / "old.tnrmap", "previous");
+  auto r = run_tnr("teach --lidar " + d + "/missing.pcap --base " + d + "/missing.candump --out " + d + "/old.tnrmap");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("tnr teach:"), std::string::npos);
+  EXPECT_EQ(tnr::test::read_text(dir / "old.tnrmap"), "previous");
+  r = run_tnr("repeat --map " + d + "/old.tnrmap --lidar x.pcap --base y.candump --out " + d + "/t.csv");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("tnr repeat:"), std::string::npos);
+  tnr::test::write_text(dir / "t.csv", "a,b\n1,2\n");
+  tnr::test::write_text(dir / "g.csv", "t,x,y,z,roll,pitch,yaw\n0,0,0,0,0,0,0\n1,1,0,0,0,0,0\n");
+  r = run_tnr("eval --traj " + d + "/t.csv --map " + d + "/old.tnrmap --truth " + d + "/g.csv --teach-truth " + d + "/g.csv");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("not a TRAJ.csv"), std::string::npos);
+}
+
+}  // namespace

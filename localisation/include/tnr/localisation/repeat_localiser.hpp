@@ -24,7 +24,7 @@ namespace tnr::loc {
 
 struct RepeatConfig {
   double min_inlier_ratio = 0.5;
-  double max_residual_m = 0.15;
+  double max_residual_m = 0.25;
   double max_jump_m = 0.3;          // tracking: ICP vs the odometry prior
   double max_jump_rad = 0.1;
   // Initial / re-acquisition tolerance (the prune ellipsoid, seed 000 eq. 1).
