@@ -62,9 +62,8 @@ void BM_LocalisesPair(benchmark::State& state) {
   }
   state.SetLabel(std::string(kWorlds[state.range(0)]) + (ok ? " localises" : " fails"));
   state.counters["icp_calls"] = calls;
-  state.counters["ms_per_icp"] = benchmark::Counter(static_cast<double>(calls) * 1e-3,
-                                                    benchmark::Counter::kIsIterationInvariantRate |
-                                                        benchmark::Counter::kInvert);
+  // ICPs per CPU second: one LOCALISES is `calls` registrations on one thread.
+  state.counters["icps_per_s"] = benchmark::Counter(static_cast<double>(calls), benchmark::Counter::kIsIterationInvariantRate);
   state.counters["source_points"] = static_cast<double>(m.clouds[gap].size());
 }
 BENCHMARK(BM_LocalisesPair)->ArgsProduct({{0, 1, 2}, {1, 5}})->Unit(benchmark::kMillisecond)->Iterations(3);
