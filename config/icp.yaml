@@ -7,7 +7,7 @@ preset: custom          # custom | seed000 (seed 000's libpointmatcher chain: 15
 input:
   voxel: 0.25           # voxel-grid downsampling of both clouds before ICP (0: off)
 registration:
-  metric: point_to_plane  # point_to_plane | point_to_point
+  metric: gicp            # gicp (plane-regularised GICP, small_gicp style) | point_to_plane | point_to_point
   class_aware: false      # seed 002 eq. (4): pairs only within a point class (needs classified clouds)
   max_iterations: 40
   translation_epsilon: 0.0001  # converged when an update moves less than this ...
@@ -25,9 +25,13 @@ rejection:
   kernel_scale: 0.2        # the kernel's scale on the residual
   min_points: 20           # fewer source or target points: too_few_points
   min_correspondences: 12  # fewer pairs kept: too_few_correspondences
-normals:
-  neighbours: 10           # k nearest reference points for each normal
-  radius: 1.0              # source normals (normal-angle filter only): neighbours within this
+normals:                   # the neighbourhood of a point: its normal and GICP covariance
+  method: knn              # knn: `neighbours` nearest (GICP: best here) | radius: every point within `radius`, checked below
+  neighbours: 10           # knn: k nearest points
+  radius: 1.0              # radius: neighbours within this (knn: the search is also bounded by it)
+  min_points: 6            # radius: fewer neighbours: no normal
+  min_spread: 0.05         # radius: middle / largest eigenvalue at least this (one lidar ring is a line)
+  max_flatness: 0.3        # radius: smallest / middle eigenvalue at most this for a normal
 mahalanobis:
   enabled: false           # weight pairs by their residual covariance (seed 002 eq. 3)
   point_noise: 0.03        # isotropic per-point sensor noise (1 sigma) added to the height variance

@@ -17,8 +17,14 @@ using mapping::FeatureCloud;
 using mapping::PointClass;
 
 std::string_view to_string(ErrorMetric m) noexcept {
-  return m == ErrorMetric::PointToPoint ? "point_to_point" : "point_to_plane";
+  switch (m) {
+    case ErrorMetric::PointToPoint: return "point_to_point";
+    case ErrorMetric::PointToPlane: return "point_to_plane";
+    case ErrorMetric::Gicp: return "gicp";
+  }
+  return "invalid";
 }
+std::string_view to_string(NormalMethod m) noexcept { return m == NormalMethod::Knn ? "knn" : "radius"; }
 std::string_view to_string(RobustKernel k) noexcept {
   switch (k) {
     case RobustKernel::None: return "none";
@@ -57,26 +63,145 @@ IcpConfig seed000_preset() noexcept {
 }
 
 namespace detail {
-bool fit_normal(const Eigen::Vector3f* const* pts, int n, Eigen::Vector3f& normal) noexcept {
-  if (n < 3) return false;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (int i = 0; i < n; ++i) mean += pts[i]->cast<double>();
-  mean /= n;
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d d = pts[i]->cast<double>() - mean;
-    C.noalias() += d * d.transpose();
-  }
+
+Geometry analyse(const Moments& m, const GeometryLimits& limits) noexcept {
+  Geometry g;
+  if (m.n < std::max(limits.min_points, 3)) return g;
+  const double inv_n = 1.0 / m.n;
+  const Eigen::Vector3d mean = m.sum.cast<double>() * inv_n;
+  const Eigen::Matrix3d C = m.outer.cast<double>() * inv_n - mean * mean.transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   es.computeDirect(C);
-  if (!(es.eigenvalues()(1) > 1e-12)) return false;  // a line or a point: no plane
-  normal = es.eigenvectors().col(0).cast<float>().normalized();
-  return normal.allFinite();
+  const Eigen::Vector3d l = es.eigenvalues();  // ascending
+  if (!(l(2) > 1e-12) || !(l(1) > 1e-12)) return g;  // a point or a line: no surface
+  if (l(1) < limits.min_spread * l(2)) return g;      // one ring (a line): the normal is not defined
+  const Eigen::Matrix3d V = es.eigenvectors();
+  if (!V.allFinite()) return g;
+  g.has_cov = true;
+  const Eigen::Vector3d eps(kGicpPlaneEpsilon, 1.0, 1.0);
+  g.cov = (V * eps.asDiagonal() * V.transpose()).cast<float>();
+  if (std::max(l(0), 0.0) <= limits.max_flatness * l(1)) {
+    g.normal = V.col(0).normalized().cast<float>();
+    g.has_normal = g.normal.allFinite();
+  }
+  return g;
 }
+
+void RadiusIndex::build(const Eigen::Vector3f* pts, std::size_t n, float radius) noexcept {
+  pts_ = pts;
+  n_ = std::min(n, next_.size());
+  inv_ = 1.0f / radius;
+  r2_ = radius * radius;
+  constexpr std::uint32_t kNone = 0xFFFFFFFFu;
+  cells_.clear(n_);
+  for (std::size_t i = 0; i < n_; ++i) {
+    bool inserted = false;
+    std::uint32_t* head = cells_.find_or_insert(key(pts[i], 0, 0, 0), kNone, inserted);
+    if (!head) {
+      next_[i] = kNone;
+      continue;
+    }
+    next_[i] = *head;
+    *head = static_cast<std::uint32_t>(i);
+  }
+}
+
+Moments RadiusIndex::moments(const Eigen::Vector3f& p) const noexcept {
+  constexpr std::uint32_t kNone = 0xFFFFFFFFu;
+  Moments m;
+  for (int dx = -1; dx <= 1; ++dx)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dz = -1; dz <= 1; ++dz) {
+        const std::uint32_t* head = cells_.find(key(p, dx, dy, dz));
+        if (!head) continue;
+        for (std::uint32_t j = *head; j != kNone; j = next_[j]) {
+          const Eigen::Vector3f d = pts_[j] - p;
+          if (d.squaredNorm() <= r2_) m.add(d);
+        }
+      }
+  return m;
+}
+
+Moments RadiusIndex::knn_moments(const Eigen::Vector3f& p, int k) const noexcept {
+  constexpr std::uint32_t kNone = 0xFFFFFFFFu;
+  k = std::clamp(k, 1, 32);
+  std::array<std::uint32_t, 32> nb{};
+  std::array<float, 32> nd{};
+  int got = 0;
+  for (int dx = -1; dx <= 1; ++dx)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dz = -1; dz <= 1; ++dz) {
+        const std::uint32_t* head = cells_.find(key(p, dx, dy, dz));
+        if (!head) continue;
+        for (std::uint32_t j = *head; j != kNone; j = next_[j]) {
+          const float d2 = (pts_[j] - p).squaredNorm();
+          if (d2 > r2_) continue;
+          if (got == k && d2 >= nd[static_cast<std::size_t>(k - 1)]) continue;
+          int pos = got < k ? got++ : k - 1;  // insertion into a small sorted array
+          while (pos > 0 && nd[static_cast<std::size_t>(pos - 1)] > d2) {
+            nd[static_cast<std::size_t>(pos)] = nd[static_cast<std::size_t>(pos - 1)];
+            nb[static_cast<std::size_t>(pos)] = nb[static_cast<std::size_t>(pos - 1)];
+            --pos;
+          }
+          nd[static_cast<std::size_t>(pos)] = d2;
+          nb[static_cast<std::size_t>(pos)] = j;
+        }
+      }
+  Moments m;
+  for (int i = 0; i < got; ++i) m.add(pts_[nb[static_cast<std::size_t>(i)]] - p);
+  return m;
+}
+
+GeometryLimits limits_of(const IcpConfig& c) noexcept {
+  GeometryLimits l;
+  if (c.normal_method == NormalMethod::Radius) {
+    l.min_points = c.normal_min_points;
+    l.min_spread = static_cast<float>(c.normal_min_spread);
+    l.max_flatness = static_cast<float>(c.normal_max_flatness);
+  }  // Knn: the classic estimate, no checks beyond "not a line"
+  return l;
+}
+
 }  // namespace detail
+
+namespace {
+
+// Seed 002 eq. (4) as used here: which target classes a source point of class `src` may match.
+// Single-scan classes disagree between viewpoints, so Unknown/Above (no reliable class) match
+// anything, the ground matches the ground, and vertical/gap/edge match their own class or a
+// target point whose class is itself unreliable (Unknown/Above).
+bool eq4_class_match(PointClass src, PointClass tgt) noexcept {
+  switch (src) {
+    case PointClass::Unknown:
+    case PointClass::Above: return true;
+    case PointClass::Traversable: return tgt == PointClass::Traversable;
+    case PointClass::Vertical:
+    case PointClass::Gap:
+    case PointClass::Edge: return tgt == src || tgt == PointClass::Unknown || tgt == PointClass::Above;
+  }
+  return false;
+}
+// The target bucket (kd-tree) a source point of class `c` searches: 0 holds every point (and
+// serves Unknown/Above sources, and everything when not class-aware); others by class index.
+std::size_t match_bucket(bool class_aware, PointClass c) noexcept {
+  if (!class_aware || c == PointClass::Unknown || c == PointClass::Above) return 0;
+  return mapping::index_of(c);
+}
+bool bucket_accepts(bool class_aware, std::size_t b, PointClass tgt) noexcept {
+  if (!class_aware || b == 0) return true;
+  if (b == mapping::index_of(PointClass::Above)) return false;  // never searched (Above uses 0)
+  return eq4_class_match(static_cast<PointClass>(b), tgt);
+}
+
+}  // namespace
 
 // ---------------------------------------------------------------------------------------------
 // IcpTarget
+
+namespace {
+// nanoflann leaf size of the correspondence trees (measured on the real pair: see BENCHMARKS.md).
+constexpr std::size_t kLeafSize = 10;
+}  // namespace
 
 IcpTarget::IcpTarget(const IcpConfig& config) : impl_(std::make_unique<Impl>()) {
   impl_->config = config;
@@ -107,33 +232,38 @@ IcpStatus IcpTarget::build(const FeatureCloud& reference, std::uint64_t seed) no
     auto in_pts = reference.points().subspan(0, n);
     auto in_cls = reference.classes().subspan(0, n);
     auto in_var = reference.variances().subspan(0, n);
+    for (auto cl : in_cls)
+      if (mapping::index_of(cl) >= mapping::kPointClassCount) return IcpStatus::TooFewPoints;  // invalid class
 
-    // Normals from the full reference (all classes: the geometry does not care), k neighbours.
-    std::vector<Eigen::Vector3f> all_normals(n, Eigen::Vector3f::Zero());
-    std::vector<std::uint8_t> has_normal(n, 0);
-    const bool need_normals = c.metric == ErrorMetric::PointToPlane || c.max_normal_angle_rad < std::numbers::pi;
-    if (need_normals) {
-      detail::CloudAdaptor all{in_pts.data(), n};
-      detail::KdTree tree(3, all, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-      const int k = std::clamp(c.normal_neighbours, 3, 64);
-      std::array<std::uint32_t, 64> idx{};
-      std::array<float, 64> d2{};
-      std::array<const Eigen::Vector3f*, 64> nb{};
-      for (std::size_t i = 0; i < n; ++i) {
-        nanoflann::KNNResultSet<float, std::uint32_t> rs(static_cast<std::size_t>(k));
-        rs.init(idx.data(), d2.data());
-        tree.findNeighbors(rs, in_pts[i].data(), nanoflann::SearchParams());
-        const int got = static_cast<int>(rs.size());
-        for (int j = 0; j < got; ++j) nb[static_cast<std::size_t>(j)] = &in_pts[idx[static_cast<std::size_t>(j)]];
-        Eigen::Vector3f nrm;
-        if (detail::fit_normal(nb.data(), got, nrm)) {
-          all_normals[i] = nrm;
-          has_normal[i] = 1;
+    // Neighbourhood geometry from the full reference (all classes: the geometry does not care).
+    const bool gicp = c.metric == ErrorMetric::Gicp;
+    const bool need_geometry = gicp || c.metric == ErrorMetric::PointToPlane || c.max_normal_angle_rad < std::numbers::pi;
+    std::vector<detail::Geometry> geo(need_geometry ? n : 0);
+    if (need_geometry) {
+      const detail::GeometryLimits limits = detail::limits_of(c);
+      if (c.normal_method == NormalMethod::Knn) {
+        detail::CloudAdaptor all{in_pts.data(), n};
+        detail::KdTree tree(3, all, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+        const int k = std::clamp(c.normal_neighbours, 3, 64);
+        std::array<std::uint32_t, 64> idx{};
+        std::array<float, 64> d2{};
+        for (std::size_t i = 0; i < n; ++i) {
+          nanoflann::KNNResultSet<float, std::uint32_t> rs(static_cast<std::size_t>(k));
+          rs.init(idx.data(), d2.data());
+          tree.findNeighbors(rs, in_pts[i].data(), nanoflann::SearchParams());
+          detail::Moments mo;
+          for (std::size_t j = 0; j < rs.size(); ++j) mo.add(in_pts[idx[j]] - in_pts[i]);
+          geo[i] = detail::analyse(mo, limits);
         }
+      } else {
+        detail::RadiusIndex index;
+        index.reserve(n);
+        index.build(in_pts.data(), n, static_cast<float>(c.normal_radius_m));
+        for (std::size_t i = 0; i < n; ++i) geo[i] = detail::analyse(index.moments(in_pts[i]), limits);
       }
     }
 
-    // Sub-sample (Bernoulli, seeded) and group by bucket.
+    // Sub-sample (Bernoulli, seeded); drop points the metric cannot use.
     detail::Rng rng(detail::mix_seed(seed, 0x7A11));
     const std::uint64_t thr = detail::keep_threshold(c.reference_fraction);
     std::vector<std::uint32_t> kept;
@@ -141,36 +271,42 @@ IcpStatus IcpTarget::build(const FeatureCloud& reference, std::uint64_t seed) no
     for (std::size_t i = 0; i < n; ++i) {
       const bool keep = thr == ~0ull || rng.next() <= thr;
       if (!keep) continue;
-      if (c.metric == ErrorMetric::PointToPlane && !has_normal[i]) continue;  // unusable for the metric
+      if (c.metric == ErrorMetric::PointToPlane && !geo[i].has_normal) continue;
+      if (gicp && !geo[i].has_cov) continue;
       kept.push_back(static_cast<std::uint32_t>(i));
     }
     if (kept.size() < c.min_points) return IcpStatus::TooFewPoints;
-    const auto bucket_of = [&](std::size_t i) { return c.class_aware ? mapping::index_of(in_cls[i]) : std::size_t{0}; };
+    // Buckets: what each source class may match (eq. 4 as in eq4_class_match); a target point
+    // may sit in several buckets.
+    const bool aware = c.class_aware;
+    const std::size_t n_buckets = aware ? mapping::kPointClassCount : 1;
     std::array<std::size_t, mapping::kPointClassCount> counts{};
-    for (std::uint32_t i : kept) {
-      const std::size_t b = bucket_of(i);
-      if (b >= mapping::kPointClassCount) return IcpStatus::TooFewPoints;  // invalid class value
-      ++counts[b];
-    }
+    for (std::size_t b = 0; b < n_buckets; ++b)
+      for (std::uint32_t i : kept)
+        if (bucket_accepts(aware, b, in_cls[i])) ++counts[b];
     m.offset[0] = 0;
     for (std::size_t b = 0; b < mapping::kPointClassCount; ++b) m.offset[b + 1] = m.offset[b] + counts[b];
-    m.points.resize(kept.size());
-    m.normals.resize(kept.size());
-    m.variances.resize(kept.size());
-    m.classes.resize(kept.size());
-    std::array<std::size_t, mapping::kPointClassCount> fill{};
-    for (std::size_t b = 0; b < mapping::kPointClassCount; ++b) fill[b] = m.offset[b];
-    for (std::uint32_t i : kept) {
-      const std::size_t j = fill[bucket_of(i)]++;
-      m.points[j] = in_pts[i];
-      m.normals[j] = all_normals[i];
-      m.variances[j] = in_var[i];
-      m.classes[j] = in_cls[i];
-    }
+    const std::size_t total = m.offset[mapping::kPointClassCount];
+    m.points.resize(total);
+    m.normals.resize(total);
+    m.covs.resize(gicp ? total : 0);
+    m.variances.resize(total);
+    m.classes.resize(total);
+    std::size_t j = 0;
+    for (std::size_t b = 0; b < n_buckets; ++b)
+      for (std::uint32_t i : kept) {
+        if (!bucket_accepts(aware, b, in_cls[i])) continue;
+        m.points[j] = in_pts[i];
+        m.normals[j] = need_geometry ? geo[i].normal : Eigen::Vector3f::Zero();
+        if (gicp) m.covs[j] = geo[i].cov;
+        m.variances[j] = in_var[i];
+        m.classes[j] = in_cls[i];
+        ++j;
+      }
     for (std::size_t b = 0; b < mapping::kPointClassCount; ++b) {
       m.adaptors[b] = detail::CloudAdaptor{m.points.data() + m.offset[b], counts[b]};
       if (counts[b] > 0)
-        m.trees[b] = std::make_unique<detail::KdTree>(3, m.adaptors[b], nanoflann::KDTreeSingleIndexAdaptorParams(10));
+        m.trees[b] = std::make_unique<detail::KdTree>(3, m.adaptors[b], nanoflann::KDTreeSingleIndexAdaptorParams(kLeafSize));
     }
     m.size = kept.size();
     m.ready = true;
@@ -187,40 +323,81 @@ IcpStatus IcpTarget::build(const FeatureCloud& reference, std::uint64_t seed) no
 
 struct Icp::Impl {
   IcpConfig config;
-  // Per sampled source point.
+  // Per sampled source point (index s into `sample`).
   std::vector<std::uint32_t> sample;
   std::vector<Eigen::Vector3f> src_normal;
-  std::vector<std::uint8_t> src_has_normal;
+  std::vector<Eigen::Matrix3f> src_cov;
+  std::vector<std::uint8_t> src_flags;  // bit 0: normal, bit 1: covariance
   // Per correspondence.
   std::vector<std::uint32_t> pair_src, pair_tgt;
   std::vector<float> pair_d2, scratch;
-  // Source neighbourhoods for the normal-angle filter: cell hash + linked lists.
-  detail::CellHash cells;
-  std::vector<std::uint32_t> next;
-  // Source normals for the sampled points: neighbours within normal_radius_m among all source points.
-  void source_normals(std::span<const Eigen::Vector3f> pts, std::size_t n_sample) noexcept;
+  // Source neighbourhoods (radius search in a fixed-capacity cell hash).
+  detail::RadiusIndex index;
+  // prepare_source(): geometry of every source point, indexed by point (not by sample).
+  std::vector<Eigen::Vector3f> prep_normal;
+  std::vector<Eigen::Matrix3f> prep_cov;
+  std::vector<std::uint8_t> prep_flags;
+  const FeatureCloud* prepared = nullptr;
+  std::size_t prepared_size = 0;
+  bool needs_source_geometry() const noexcept {
+    return config.metric == ErrorMetric::Gicp || config.max_normal_angle_rad < std::numbers::pi;
+  }
+  detail::Geometry geometry_of(std::span<const Eigen::Vector3f> pts, std::uint32_t i) const noexcept {
+    const detail::GeometryLimits limits = detail::limits_of(config);
+    return detail::analyse(config.normal_method == NormalMethod::Knn ? index.knn_moments(pts[i], config.normal_neighbours)
+                                                                     : index.moments(pts[i]),
+                           limits);
+  }
 };
+
+namespace {
+std::uint8_t flags_of(const detail::Geometry& g) noexcept {
+  return static_cast<std::uint8_t>((g.has_normal ? 1 : 0) | (g.has_cov ? 2 : 0));
+}
+}  // namespace
 
 Icp::Icp(const IcpConfig& config) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.config = config;
   const std::size_t cap = config.max_source_points;
   m.sample.resize(cap);
-  m.src_normal.resize(cap);
-  m.src_has_normal.resize(cap);
   m.pair_src.resize(cap);
   m.pair_tgt.resize(cap);
   m.pair_d2.resize(cap);
   m.scratch.resize(cap);
-  if (config.max_normal_angle_rad < std::numbers::pi) {
-    m.cells.reserve(cap);
-    m.next.resize(cap);
+  if (m.needs_source_geometry()) {
+    m.src_normal.resize(cap);
+    m.src_flags.resize(cap);
+    if (config.metric == ErrorMetric::Gicp) m.src_cov.resize(cap);
+    m.index.reserve(cap);
+    m.prep_normal.resize(cap);
+    m.prep_flags.resize(cap);
+    if (config.metric == ErrorMetric::Gicp) m.prep_cov.resize(cap);
   }
 }
 Icp::~Icp() = default;
 Icp::Icp(Icp&&) noexcept = default;
 Icp& Icp::operator=(Icp&&) noexcept = default;
 const IcpConfig& Icp::config() const noexcept { return impl_->config; }
+
+void Icp::prepare_source(const FeatureCloud& source) noexcept {
+  Impl& m = *impl_;
+  m.prepared = nullptr;
+  if (!m.needs_source_geometry()) return;  // nothing to reuse
+  const std::size_t n = std::min(source.size(), m.prep_flags.size());
+  const auto pts = source.points().subspan(0, n);
+  m.index.build(pts.data(), n, static_cast<float>(m.config.normal_radius_m));
+  const bool gicp = m.config.metric == ErrorMetric::Gicp;
+  for (std::size_t i = 0; i < n; ++i) {
+    const detail::Geometry g = m.geometry_of(pts, static_cast<std::uint32_t>(i));
+    m.prep_flags[i] = flags_of(g);
+    m.prep_normal[i] = g.normal;
+    if (gicp) m.prep_cov[i] = g.cov;
+  }
+  m.prepared = &source;
+  m.prepared_size = source.size();
+}
+void Icp::release_source() noexcept { impl_->prepared = nullptr; }
 
 namespace {
 
@@ -275,8 +452,11 @@ IcpResult Icp::align(const IcpTarget& target, const FeatureCloud& source, const 
   const auto cls = source.classes().subspan(0, n_src);
   const auto var = source.variances().subspan(0, n_src);
   const bool class_aware = t.config.class_aware;
-  const bool plane = c.metric == ErrorMetric::PointToPlane;
-  const bool normal_filter = c.max_normal_angle_rad < std::numbers::pi && !m.next.empty();
+  const ErrorMetric metric = c.metric;
+  const bool gicp = metric == ErrorMetric::Gicp && t.covs.size() == t.points.size() && !m.src_cov.empty();
+  if (metric == ErrorMetric::Gicp && !gicp) return res;  // the target was not built for GICP
+  const bool plane = metric == ErrorMetric::PointToPlane;
+  const bool normal_filter = c.max_normal_angle_rad < std::numbers::pi && m.index.reserved();
   const float cos_max = static_cast<float>(std::cos(std::min(c.max_normal_angle_rad, std::numbers::pi)));
 
   // Random sub-sampling of the reading.
@@ -288,10 +468,27 @@ IcpResult Icp::align(const IcpTarget& target, const FeatureCloud& source, const 
       if (thr == ~0ull || rng.next() <= thr) m.sample[ns++] = static_cast<std::uint32_t>(i);
   }
   if (ns < c.min_points) return res;
-  if (normal_filter) m.source_normals(pts, ns);
+
+  // Source geometry: from prepare_source() (indexed by point) or now, for the sample only.
+  const bool by_point = m.prepared == &source && m.prepared_size == source.size() && m.needs_source_geometry();
+  const std::uint8_t* flags = by_point ? m.prep_flags.data() : m.src_flags.data();
+  const Eigen::Vector3f* src_normals = by_point ? m.prep_normal.data() : m.src_normal.data();
+  const Eigen::Matrix3f* src_covs = by_point ? m.prep_cov.data() : m.src_cov.data();
+  if (m.needs_source_geometry() && !by_point) {
+    m.index.build(pts.data(), n_src, static_cast<float>(c.normal_radius_m));
+    for (std::size_t s = 0; s < ns; ++s) {
+      const detail::Geometry g = m.geometry_of(pts, m.sample[s]);
+      m.src_flags[s] = flags_of(g);
+      m.src_normal[s] = g.normal;
+      if (gicp) m.src_cov[s] = g.cov;
+    }
+  }
 
   const double dmax2 = c.max_correspondence_distance_m * c.max_correspondence_distance_m;
   const double noise2 = c.point_noise_m * c.point_noise_m;
+  // GICP residual in metres for the kernel and the reported RMS: along the normal the summed
+  // covariance is about 2 eps, so sqrt(2 eps e^T W e) is the plane distance.
+  const double gicp_scale = 2.0 * detail::kGicpPlaneEpsilon;
   Eigen::Isometry3d T = init;
   Mat6 H = Mat6::Zero();
   Vec6 g = Vec6::Zero();
@@ -306,7 +503,9 @@ IcpResult Icp::align(const IcpTarget& target, const FeatureCloud& source, const 
     std::size_t np = 0;
     for (std::size_t s = 0; s < ns; ++s) {
       const std::uint32_t i = m.sample[s];
-      const std::size_t b = class_aware ? mapping::index_of(cls[i]) : 0;
+      const std::size_t gi = by_point ? i : s;
+      if (gicp && !(flags[gi] & 2)) continue;
+      const std::size_t b = match_bucket(class_aware, cls[i]);
       if (b >= mapping::kPointClassCount || !t.trees[b]) continue;
       const Eigen::Vector3f q = Rf * pts[i] + tf;
       std::uint32_t j = 0;
@@ -317,9 +516,8 @@ IcpResult Icp::align(const IcpTarget& target, const FeatureCloud& source, const 
       if (rs.size() == 0 || d2 > dmax2) continue;
       const std::uint32_t jt = static_cast<std::uint32_t>(t.offset[b]) + j;
       if (normal_filter) {
-        if (!m.src_has_normal[s]) continue;
-        if (t.normals[jt].squaredNorm() > 0.5f &&
-            std::abs((Rf * m.src_normal[s]).dot(t.normals[jt])) < cos_max)
+        if (!(flags[gi] & 1)) continue;
+        if (t.normals[jt].squaredNorm() > 0.5f && std::abs((Rf * src_normals[gi]).dot(t.normals[jt])) < cos_max)
           continue;
       }
       m.pair_src[np] = static_cast<std::uint32_t>(s);
@@ -346,7 +544,8 @@ IcpResult Icp::align(const IcpTarget& target, const FeatureCloud& source, const 
     const Eigen::Matrix3d R = T.linear();
     for (std::size_t k = 0; k < np; ++k) {
       if (m.pair_d2[k] > d2_limit) continue;
-      const std::uint32_t i = m.sample[m.pair_src[k]];
+      const std::uint32_t s = m.pair_src[k];
+      const std::uint32_t i = m.sample[s];
       const std::uint32_t j = m.pair_tgt[k];
       const Eigen::Vector3d p = T * pts[i].cast<double>();
       const Eigen::Vector3d q = t.points[j].cast<double>();
@@ -370,24 +569,33 @@ IcpResult Icp::align(const IcpTarget& target, const FeatureCloud& source, const 
         sum_r2 += r * r;
         sum_wr2 += w * r * r;
       } else {
-        const double r = e.norm();
-        double w = kernel_weight(c.kernel, r, c.kernel_scale_m);
+        Eigen::Matrix3d W;
+        double r;
+        if (gicp) {
+          // Segal et al. GICP: Sigma = C_q + R C_p R^T, weight Sigma^-1.
+          const std::size_t gi = by_point ? i : s;
+          const Eigen::Matrix3d S = t.covs[j].cast<double>() + R * src_covs[gi].cast<double>() * R.transpose();
+          W = S.inverse();
+          r = std::sqrt(gicp_scale * e.dot(W * e));
+        } else {
+          W.setIdentity();
+          r = e.norm();
+          if (c.mahalanobis) {
+            const Eigen::Vector3d rz = R.col(2);
+            Eigen::Matrix3d S = 2 * noise2 * Eigen::Matrix3d::Identity() + static_cast<double>(var[i]) * rz * rz.transpose();
+            S(2, 2) += static_cast<double>(t.variances[j]);
+            W = 2 * noise2 * S.inverse();
+          }
+        }
+        W *= kernel_weight(c.kernel, r, c.kernel_scale_m);
         Eigen::Matrix<double, 3, 6> J;
         J.leftCols<3>().setIdentity();
-        J(0, 3) = 0;     J(0, 4) = p.z();  J(0, 5) = -p.y();
-        J(1, 3) = -p.z(); J(1, 4) = 0;     J(1, 5) = p.x();
-        J(2, 3) = p.y(); J(2, 4) = -p.x(); J(2, 5) = 0;
-        Eigen::Matrix3d W = Eigen::Matrix3d::Identity() * w;
-        if (c.mahalanobis) {
-          const Eigen::Vector3d rz = R.col(2);
-          Eigen::Matrix3d S = 2 * noise2 * Eigen::Matrix3d::Identity() +
-                              static_cast<double>(var[i]) * rz * rz.transpose();
-          S(2, 2) += static_cast<double>(t.variances[j]);
-          W = w * 2 * noise2 * S.inverse();
-        }
+        J(0, 3) = 0;      J(0, 4) = p.z();  J(0, 5) = -p.y();
+        J(1, 3) = -p.z(); J(1, 4) = 0;      J(1, 5) = p.x();
+        J(2, 3) = p.y();  J(2, 4) = -p.x(); J(2, 5) = 0;
         H.noalias() += J.transpose() * W * J;
         g.noalias() += J.transpose() * (W * e);
-        sum_r2 += e.squaredNorm();
+        sum_r2 += r * r;
         sum_wr2 += e.dot(W * e);
       }
       ++kept;
@@ -462,62 +670,6 @@ IcpResult Icp::align(const IcpTarget& target, const FeatureCloud& source, const 
   else
     res.status = converged ? IcpStatus::Converged : IcpStatus::MaxIterations;
   return res;
-}
-
-void Icp::Impl::source_normals(std::span<const Eigen::Vector3f> pts, std::size_t n_sample) noexcept {
-  Impl& m = *this;
-  const IcpConfig& c = m.config;
-  const float r = static_cast<float>(c.normal_radius_m > 0 ? c.normal_radius_m : 1.0);
-  const float inv = 1.0f / r;
-  const float r2 = r * r;
-  constexpr std::uint32_t kNone = 0xFFFFFFFFu;
-  m.cells.clear();
-  const auto key_of = [&](const Eigen::Vector3f& p, int dx, int dy, int dz) {
-    return detail::cell_key(static_cast<std::int64_t>(std::floor(p.x() * inv)) + dx,
-                            static_cast<std::int64_t>(std::floor(p.y() * inv)) + dy,
-                            static_cast<std::int64_t>(std::floor(p.z() * inv)) + dz);
-  };
-  for (std::size_t i = 0; i < pts.size(); ++i) {
-    bool inserted = false;
-    std::uint32_t* head = m.cells.find_or_insert(key_of(pts[i], 0, 0, 0), kNone, inserted);
-    if (!head) {
-      m.next[i] = kNone;
-      continue;
-    }
-    m.next[i] = *head;
-    *head = static_cast<std::uint32_t>(i);
-  }
-  const int k = std::clamp(c.normal_neighbours, 3, 32);
-  std::array<const Eigen::Vector3f*, 32> nb{};
-  std::array<float, 32> nd{};
-  for (std::size_t s = 0; s < n_sample; ++s) {
-    const Eigen::Vector3f& p = pts[m.sample[s]];
-    int got = 0;
-    // Keep the k nearest within r (insertion into a small sorted array).
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          const std::uint32_t* head = m.cells.find(key_of(p, dx, dy, dz));
-          if (!head) continue;
-          for (std::uint32_t j = *head; j != kNone; j = m.next[j]) {
-            const float d2 = (pts[j] - p).squaredNorm();
-            if (d2 > r2) continue;
-            if (got == k && d2 >= nd[static_cast<std::size_t>(k - 1)]) continue;
-            int pos = got < k ? got++ : k - 1;
-            while (pos > 0 && nd[static_cast<std::size_t>(pos - 1)] > d2) {
-              nd[static_cast<std::size_t>(pos)] = nd[static_cast<std::size_t>(pos - 1)];
-              nb[static_cast<std::size_t>(pos)] = nb[static_cast<std::size_t>(pos - 1)];
-              --pos;
-            }
-            nd[static_cast<std::size_t>(pos)] = d2;
-            nb[static_cast<std::size_t>(pos)] = &pts[j];
-          }
-        }
-    Eigen::Vector3f nrm;
-    const bool ok = detail::fit_normal(nb.data(), got, nrm);
-    m.src_has_normal[s] = ok ? 1 : 0;
-    if (ok) m.src_normal[s] = nrm;
-  }
 }
 
 }  // namespace tnr::loc

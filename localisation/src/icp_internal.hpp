@@ -78,12 +78,22 @@ class CellHash {
     stamps_.assign(cap, 0);
     mask_ = cap - 1;
   }
-  void clear() noexcept {
+  // Empties the table. `expected_entries` (> 0) shrinks the probed part of the table to about
+  // twice that, so a small cloud touches a few cache-resident slots instead of the whole
+  // capacity (the stamps outside the active part are stale and simply ignored later).
+  void clear(std::size_t expected_entries = 0) noexcept {
     if (++generation_ == 0) {  // wrapped: really clear once in 4 billion
       std::fill(stamps_.begin(), stamps_.end(), 0u);
       generation_ = 1;
     }
     size_ = 0;
+    std::size_t cap = keys_.size();
+    if (expected_entries > 0) {
+      std::size_t want = 16;
+      while (want < 2 * expected_entries && want < keys_.size()) want <<= 1;
+      cap = std::min(cap, want);
+    }
+    mask_ = cap == 0 ? 0 : cap - 1;
   }
   // Returns the value slot for `key`, inserting `fresh` if absent; nullptr when full.
   std::uint32_t* find_or_insert(std::uint64_t key, std::uint32_t fresh, bool& inserted) noexcept {
@@ -91,7 +101,7 @@ class CellHash {
     if (keys_.empty()) return nullptr;
     for (std::size_t i = hash64(key) & mask_, probes = 0; probes <= mask_; i = (i + 1) & mask_, ++probes) {
       if (stamps_[i] != generation_) {
-        if (2 * (size_ + 1) > keys_.size()) return nullptr;
+        if (2 * (size_ + 1) > mask_ + 1) return nullptr;
         stamps_[i] = generation_;
         keys_[i] = key;
         values_[i] = fresh;
@@ -120,9 +130,67 @@ class CellHash {
   std::uint32_t generation_ = 1;
 };
 
-// The normal of the plane fitted to `n` points (smallest-eigenvalue eigenvector of their
-// covariance); false when fewer than 3 points or flat-degenerate.
-bool fit_normal(const Eigen::Vector3f* const* pts, int n, Eigen::Vector3f& normal) noexcept;
+// Second moments of a neighbourhood, accumulated relative to the query point (small numbers,
+// so float sums are exact enough and no neighbour list is stored).
+struct Moments {
+  int n = 0;
+  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+  Eigen::Matrix3f outer = Eigen::Matrix3f::Zero();
+  void add(const Eigen::Vector3f& d) noexcept {
+    ++n;
+    sum += d;
+    outer.noalias() += d * d.transpose();
+  }
+};
+
+// What a neighbourhood says about the surface: its plane normal (for point-to-plane and the
+// normal-angle filter) and its GICP covariance. A spinning lidar samples a surface in rings; a
+// neighbourhood that holds one ring (a line) has an ill-defined normal that tilts about the ring,
+// and that tilt travels with the sensor and pulls registrations towards "no motion". So a
+// neighbourhood is only used when it is spread in two directions (middle / largest eigenvalue at
+// least min_spread) and, for a normal, also flat (smallest / middle at most max_flatness).
+struct GeometryLimits {
+  int min_points = 3;
+  float min_spread = 0.0f;
+  float max_flatness = 1.0f;
+};
+struct Geometry {
+  Eigen::Vector3f normal = Eigen::Vector3f::Zero();  // unit; zero when has_normal is false
+  Eigen::Matrix3f cov = Eigen::Matrix3f::Zero();     // GICP covariance (plane-regularised)
+  bool has_normal = false;
+  bool has_cov = false;
+};
+// small_gicp's plane regularisation: the covariance's eigenvalues replaced by (1e-3, 1, 1), i.e.
+// a unit disc in the fitted plane, 1e-3 thick along the normal.
+inline constexpr float kGicpPlaneEpsilon = 1e-3f;
+Geometry analyse(const Moments& m, const GeometryLimits& limits) noexcept;
+
+// All points within a radius, through a cell hash of side `radius` (27 cells per query). Fixed
+// capacity: reserve() once, then build() and query without allocating.
+class RadiusIndex {
+ public:
+  void reserve(std::size_t capacity) {
+    cells_.reserve(capacity);
+    next_.resize(capacity);
+  }
+  bool reserved() const noexcept { return !next_.empty(); }
+  void build(const Eigen::Vector3f* pts, std::size_t n, float radius) noexcept;
+  Moments moments(const Eigen::Vector3f& p) const noexcept;
+  // The k nearest within the radius (k <= 32), as moments (the kNN normal estimate).
+  Moments knn_moments(const Eigen::Vector3f& p, int k) const noexcept;
+
+ private:
+  std::uint64_t key(const Eigen::Vector3f& p, int dx, int dy, int dz) const noexcept {
+    return cell_key(static_cast<std::int64_t>(std::floor(p.x() * inv_)) + dx,
+                    static_cast<std::int64_t>(std::floor(p.y() * inv_)) + dy,
+                    static_cast<std::int64_t>(std::floor(p.z() * inv_)) + dz);
+  }
+  CellHash cells_;
+  std::vector<std::uint32_t> next_;
+  const Eigen::Vector3f* pts_ = nullptr;
+  std::size_t n_ = 0;
+  float inv_ = 1.0f, r2_ = 1.0f;
+};
 
 }  // namespace tnr::loc::detail
 
@@ -130,11 +198,13 @@ namespace tnr::loc {
 
 struct IcpTarget::Impl {
   IcpConfig config;
-  std::vector<Eigen::Vector3f> points;   // kept points, grouped by class bucket
-  std::vector<Eigen::Vector3f> normals;  // unit
+  std::vector<Eigen::Vector3f> points;   // kept points, grouped by bucket (a point may be in several)
+  std::vector<Eigen::Vector3f> normals;  // unit, or zero where the neighbourhood gave none
+  std::vector<Eigen::Matrix3f> covs;     // GICP covariances (metric gicp only)
   std::vector<float> variances;
   std::vector<mapping::PointClass> classes;
-  // Bucket b holds [offset[b], offset[b+1]); class-aware: bucket = class index, else bucket 0.
+  // Bucket b holds [offset[b], offset[b+1]): the target points a source point of bucket b may
+  // match (see match_bucket / bucket_accepts in icp.cpp); not class-aware: everything in bucket 0.
   std::array<std::size_t, mapping::kPointClassCount + 1> offset{};
   std::array<detail::CloudAdaptor, mapping::kPointClassCount> adaptors{};
   std::array<std::unique_ptr<detail::KdTree>, mapping::kPointClassCount> trees;

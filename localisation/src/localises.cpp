@@ -79,6 +79,8 @@ LocalisesResult Localises::run(const IcpTarget& z_k, const mapping::FeatureCloud
   LocalisesResult out;
   const std::size_t P = disturbances_.size();
   out.samples.resize(P);
+  // The P runs share one scan: its normals / covariances are computed once per workspace.
+  for (auto& w : workspaces_) w.prepare_source(z_l);
   const auto one = [&](std::size_t p, Icp& icp) {
     LocalisesSample& s = out.samples[p];
     s.disturbance = disturbances_[p];
@@ -108,6 +110,7 @@ LocalisesResult Localises::run(const IcpTarget& z_k, const mapping::FeatureCloud
       });
     });
   }
+  for (auto& w : workspaces_) w.release_source();
   out.localises = P > 0;
   for (const auto& s : out.samples) {
     if (!s.ran) {

@@ -86,6 +86,8 @@ loc::IcpConfig config_for(int metric) {
   loc::IcpConfig c;
   if (metric == 1) c.metric = loc::ErrorMetric::PointToPoint;
   if (metric == 2) c = loc::seed000_preset();
+  if (metric == 3) c.metric = loc::ErrorMetric::Gicp;
+  if (metric == 4) c.normal_method = loc::NormalMethod::Knn;  // the previous point-to-plane normals
   return c;
 }
 
@@ -94,7 +96,7 @@ void BM_Tnr_TargetBuild(benchmark::State& state) {
   loc::IcpTarget t(c);
   for (auto _ : state) benchmark::DoNotOptimize(t.build(pair().target, 1));
 }
-BENCHMARK(BM_Tnr_TargetBuild)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Tnr_TargetBuild)->Arg(0)->Arg(1)->Arg(3)->Unit(benchmark::kMillisecond);
 
 // Registration alone (target prepared once, as the localiser does per map node).
 void BM_Tnr_Align(benchmark::State& state) {
@@ -111,11 +113,11 @@ void BM_Tnr_Align(benchmark::State& state) {
   state.counters["converged"] = r.converged();
   accuracy(state, r.T_target_source);
 }
-BENCHMARK(BM_Tnr_Align)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Tnr_Align)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(4)->Unit(benchmark::kMillisecond);
 
 // Everything from the voxelised clouds: target normals and kd-tree, then registration.
 void BM_Tnr_BuildAndAlign(benchmark::State& state) {
-  const auto c = config_for(0);
+  const auto c = config_for(static_cast<int>(state.range(0)));
   loc::IcpTarget t(c);
   loc::Icp icp(c);
   loc::IcpResult r;
@@ -126,10 +128,11 @@ void BM_Tnr_BuildAndAlign(benchmark::State& state) {
   }
   accuracy(state, r.T_target_source);
 }
-BENCHMARK(BM_Tnr_BuildAndAlign)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Tnr_BuildAndAlign)->Arg(0)->Arg(3)->Unit(benchmark::kMillisecond);
 
+// Args: threads, metric (0 point-to-plane, 3 gicp).
 void BM_Tnr_Localises25(benchmark::State& state) {
-  loc::IcpConfig c;
+  loc::IcpConfig c = config_for(static_cast<int>(state.range(1)));
   c.max_correspondence_distance_m = 2.0;
   loc::IcpTarget t(c);
   t.build(pair().target, 1);
@@ -145,7 +148,7 @@ void BM_Tnr_Localises25(benchmark::State& state) {
   state.counters["max_e_t_cm"] = r.max_e_t * 100;
   state.counters["icp_calls"] = r.icp_calls;
 }
-BENCHMARK(BM_Tnr_Localises25)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Tnr_Localises25)->Args({1, 0})->Args({1, 3})->Args({2, 3})->Unit(benchmark::kMillisecond);
 
 #ifdef TNR_HAVE_OPEN3D
 std::shared_ptr<open3d::geometry::PointCloud> o3d_cloud(const mapping::FeatureCloud& c) {

@@ -210,6 +210,77 @@ TEST(Icp, CorridorDegeneracyIsVisibleAlongItsAxis) {
   RecordProperty("forest_cov_xx_over_yy", std::to_string(forest_ratio));
 }
 
+// Problem of the ring pattern: a spinning lidar draws the same rings on floor and walls from any
+// pose, so normals that tilt about the rings (kNN over one ring) and raw points that move with
+// the sensor pull a registration towards "no motion". Two HDL-32E scans 0.24 m apart along the
+// hallway (scan 103 vs 100 of a 0.8 m/s drive) must register within 5 mm of the truth, with the
+// shipped settings (config/icp.yaml: 0.25 m voxel grid) and with each metric that uses normals.
+TEST(Icp, HallwayRingPatternDoesNotPullTowardsNoMotion) {
+  const auto world = sim::World::load(std::string(TNR_CONFIG_DIR) + "/worlds/hallway.yaml", 1, 1);
+  const Eigen::Isometry3d a = test::sensor_pose(world, 8.0, 0.0, 0.0);
+  const Eigen::Isometry3d b = test::sensor_pose(world, 8.24, 0.0, 0.0);
+  const auto cloud = [&](const Eigen::Isometry3d& pose, std::uint64_t seed) {
+    return test::voxelised(test::to_feature_cloud(test::cast_hdl32e_scan(world, pose, 60.0, 1800, 0.01, seed)), 0.25);
+  };
+  const FeatureCloud target = cloud(a, 1), source = cloud(b, 2);
+  const Eigen::Isometry3d truth = a.inverse() * b;
+  struct Variant {
+    const char* name;
+    loc::ErrorMetric metric;
+    loc::NormalMethod normals;
+    double radius, limit_m;
+  };
+  // GICP as shipped (kNN covariances, both clouds), GICP on radius neighbourhoods, and
+  // point-to-plane on checked radius normals (weaker: ~1 cm; the old kNN point-to-plane was
+  // 1.8 cm short of the truth on the same pair from the simulated pcap).
+  const Variant variants[] = {{"gicp_knn", loc::ErrorMetric::Gicp, loc::NormalMethod::Knn, 1.0, 0.005},
+                              {"gicp_radius", loc::ErrorMetric::Gicp, loc::NormalMethod::Radius, 1.0, 0.005},
+                              {"point_to_plane_radius", loc::ErrorMetric::PointToPlane, loc::NormalMethod::Radius, 0.75, 0.012}};
+  for (const auto& v : variants) {
+    const auto metric = v.metric;
+    IcpConfig c;
+    c.metric = metric;
+    c.normal_method = v.normals;
+    c.normal_radius_m = v.radius;
+    IcpTarget t(c);
+    ASSERT_EQ(t.build(target, 1), IcpStatus::Ready);
+    Icp icp(c);
+    const auto r = icp.align(t, source, Eigen::Isometry3d::Identity(), 1);
+    EXPECT_TRUE(r.converged()) << loc::to_string(metric) << " " << loc::to_string(r.status);
+    const double err = translation_error(r.T_target_source, truth);
+    EXPECT_LT(err, v.limit_m) << v.name << ": " << r.T_target_source.translation().transpose() << " vs "
+                              << truth.translation().transpose();
+    RecordProperty(std::string("hallway_err_mm_") + v.name, std::to_string(err * 1e3));
+  }
+}
+
+TEST(Icp, RealPairGicpMatchesBothReferences) {
+  IcpConfig c;
+  c.metric = loc::ErrorMetric::Gicp;
+  c.normal_method = loc::NormalMethod::Knn;  // as shipped (config/icp.yaml)
+  const auto r = register_real(c, Eigen::Isometry3d::Identity());
+  EXPECT_EQ(r.status, IcpStatus::Converged);
+  EXPECT_TRUE(r.covariance.allFinite());
+  // small_gicp's own GICP lands 0.7 cm from its reference and 2.5 cm from relative.txt; so does
+  // this one (within the 1.9 cm spread of small_gicp's T, not quite of relative.txt).
+  const auto& p = real_pair();
+  EXPECT_LT(translation_error(r.T_target_source, p.relative), 0.027);
+  EXPECT_LT(translation_error(r.T_target_source, p.small_gicp), 0.010);
+  EXPECT_LT(rotation_error(r.T_target_source, p.relative), 0.3 * kDeg);
+  EXPECT_LT(rotation_error(r.T_target_source, p.small_gicp), 0.3 * kDeg);
+  RecordProperty("gicp_vs_small_gicp_cm", std::to_string(100 * translation_error(r.T_target_source, p.small_gicp)));
+  RecordProperty("gicp_vs_relative_cm", std::to_string(100 * translation_error(r.T_target_source, p.relative)));
+  // A prepared source gives exactly the same answer.
+  IcpTarget t(c);
+  ASSERT_EQ(t.build(p.target, 1), IcpStatus::Ready);
+  Icp icp(c);
+  const auto plain = icp.align(t, p.source, Eigen::Isometry3d::Identity(), 1);
+  icp.prepare_source(p.source);
+  const auto reused = icp.align(t, p.source, Eigen::Isometry3d::Identity(), 1);
+  icp.release_source();
+  EXPECT_TRUE(plain.T_target_source.isApprox(reused.T_target_source, 1e-9));
+}
+
 TEST(Icp, StatusesForEmptyAndTooFew) {
   IcpConfig c;
   FeatureCloud empty(10), few(10);
@@ -231,8 +302,10 @@ TEST(Icp, StatusesForEmptyAndTooFew) {
 }
 
 TEST(Icp, AlignNeverAllocates) {
-  for (int variant = 0; variant < 4; ++variant) {
+  for (int variant = 0; variant < 6; ++variant) {
     IcpConfig c = variant == 3 ? loc::seed000_preset() : IcpConfig{};
+    if (variant == 4) c.metric = loc::ErrorMetric::Gicp;
+    if (variant == 5) c.metric = loc::ErrorMetric::Gicp, c.class_aware = true, c.normal_method = loc::NormalMethod::Knn;
     if (variant == 1) c.metric = loc::ErrorMetric::PointToPoint, c.mahalanobis = true;
     if (variant == 2) c.class_aware = true, c.trim_ratio = 0.8, c.kernel = loc::RobustKernel::Huber;
     c.max_source_points = 20000;

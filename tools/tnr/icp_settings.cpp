@@ -27,10 +27,11 @@ IcpSettings load_icp_settings(const std::filesystem::path& file) {
     s.voxel_m = 0.0;
   }
   if (auto r = root.optional_child("registration")) {
-    c.metric = r->choice("metric", std::string(loc::to_string(d.metric)), {"point_to_plane", "point_to_point"}) ==
-                       "point_to_point"
-                   ? loc::ErrorMetric::PointToPoint
-                   : loc::ErrorMetric::PointToPlane;
+    const std::string metric =
+        r->choice("metric", std::string(loc::to_string(d.metric)), {"point_to_plane", "point_to_point", "gicp"});
+    c.metric = metric == "point_to_point" ? loc::ErrorMetric::PointToPoint
+               : metric == "gicp"         ? loc::ErrorMetric::Gicp
+                                          : loc::ErrorMetric::PointToPlane;
     c.class_aware = r->flag("class_aware", d.class_aware);
     c.max_iterations = static_cast<int>(r->integer("max_iterations", d.max_iterations, 1, 1000));
     c.translation_epsilon_m = r->real("translation_epsilon", d.translation_epsilon_m, 0.0, 1.0);
@@ -60,8 +61,14 @@ IcpSettings load_icp_settings(const std::filesystem::path& file) {
     r->finish();
   }
   if (auto r = root.optional_child("normals")) {
+    c.normal_method = r->choice("method", std::string(loc::to_string(d.normal_method)), {"radius", "knn"}) == "knn"
+                          ? loc::NormalMethod::Knn
+                          : loc::NormalMethod::Radius;
     c.normal_neighbours = static_cast<int>(r->integer("neighbours", d.normal_neighbours, 3, 32));
     c.normal_radius_m = r->real("radius", d.normal_radius_m, 0.01, 100.0);
+    c.normal_min_points = static_cast<int>(r->integer("min_points", d.normal_min_points, 3, 100000));
+    c.normal_min_spread = r->real("min_spread", d.normal_min_spread, 0.0, 1.0);
+    c.normal_max_flatness = r->real("max_flatness", d.normal_max_flatness, 0.0, 1.0);
     r->finish();
   }
   if (auto r = root.optional_child("mahalanobis")) {

@@ -85,6 +85,12 @@ class Icp {
   // decides class_aware and the metric's normals; this workspace's config the rest.
   IcpResult align(const IcpTarget& target, const mapping::FeatureCloud& source, const Eigen::Isometry3d& init,
                   std::uint64_t seed) noexcept;
+  // Computes the source's neighbourhood geometry (normals, GICP covariances) once for all its
+  // points; align() calls given this same cloud object (same size) then reuse it instead of
+  // recomputing it for their sample (LOCALISES: P starts, one scan). The cloud must not change
+  // while prepared; release_source() (or preparing another cloud) ends the reuse. No allocation.
+  void prepare_source(const mapping::FeatureCloud& source) noexcept;
+  void release_source() noexcept;
   const IcpConfig& config() const noexcept;
 
  private:

@@ -10,17 +10,30 @@ namespace tnr::loc {
 enum class ErrorMetric : std::uint8_t {
   PointToPoint,  // |T p - q|^2 (seed 002 eq. 3 with Sigma = I, or Mahalanobis when enabled)
   PointToPlane,  // (n_q . (T p - q))^2, n_q the reference normal
+  // GICP (Segal et al. 2009) with small_gicp's plane regularisation:
+  // (T p - q)^T (C_q + R C_p R^T)^-1 (T p - q), C the per-point plane-regularised covariances.
+  Gicp,
 };
 std::string_view to_string(ErrorMetric m) noexcept;
 
 enum class RobustKernel : std::uint8_t { None, Huber, Cauchy, Tukey };
 std::string_view to_string(RobustKernel k) noexcept;
 
+// How the neighbourhood of a point (its normal, its GICP covariance) is chosen.
+enum class NormalMethod : std::uint8_t {
+  Radius,  // every point within normal_radius_m, spread and flatness checked (default)
+  Knn,     // the normal_neighbours nearest (the classic estimate; biased on lidar rings)
+};
+std::string_view to_string(NormalMethod m) noexcept;
+
 struct IcpConfig {
   ErrorMetric metric = ErrorMetric::PointToPlane;
-  // Seed 002 eq. (4): correspondences only between points of the same PointClass. Off: every
-  // point matches every point (the "unclassified" variant). All-Unknown clouds behave the same
-  // either way.
+  // Seed 002 eq. (4): correspondences restricted by PointClass. Off: every point matches every
+  // point (the "unclassified" variant). Single-scan classes are not consistent between
+  // viewpoints (a wall cell is Vertical from one pose, Above or Unknown from another), so the
+  // rule is: Unknown and Above source points match any target point; Traversable matches
+  // Traversable; Vertical, Gap and Edge match their own class or an Unknown/Above target point.
+  // All-Unknown clouds behave the same either way.
   bool class_aware = false;
 
   // Random sub-sampling (Bernoulli, deterministic for the seed given to build()/align()):
@@ -49,10 +62,19 @@ struct IcpConfig {
   std::size_t min_points = 20;           // fewer source or reference points: TooFewPoints
   std::size_t min_correspondences = 12;  // fewer pairs after rejection: TooFewCorrespondences
 
-  // Normals and covariances: k nearest neighbours (reference, at build); the source normals
-  // (only needed for the normal-angle filter) from neighbours within normal_radius_m.
+  // Normals and covariances of reference points (at build) and source points (per align, or
+  // once with Icp::prepare_source): all neighbours within normal_radius_m (Radius) or the
+  // normal_neighbours nearest (Knn). With Radius a neighbourhood counts only with at least
+  // normal_min_points points, spread in two directions (middle / largest covariance eigenvalue
+  // >= normal_min_spread: a single lidar ring is a line) and, for a normal, flat (smallest /
+  // middle <= normal_max_flatness). Points without a usable neighbourhood do not take part in
+  // the point-to-plane or GICP terms.
+  NormalMethod normal_method = NormalMethod::Radius;
   int normal_neighbours = 10;
   double normal_radius_m = 1.0;
+  int normal_min_points = 6;
+  double normal_min_spread = 0.05;
+  double normal_max_flatness = 0.3;
 
   // Mahalanobis weighting (seed 002 eq. 3): each pair weighted by the inverse of its residual's
   // covariance, from an isotropic sensor noise plus the point's height variance (FeatureCloud).
