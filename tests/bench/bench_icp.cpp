@@ -86,7 +86,8 @@ loc::IcpConfig config_for(int metric) {
   loc::IcpConfig c;
   if (metric == 1) c.metric = loc::ErrorMetric::PointToPoint;
   if (metric == 2) c = loc::seed000_preset();
-  if (metric == 3) c.metric = loc::ErrorMetric::Gicp;
+  if (metric == 3) c.metric = loc::ErrorMetric::Gicp, c.normal_method = loc::NormalMethod::Knn;  // shipped
+  if (metric == 5) c.metric = loc::ErrorMetric::Gicp;  // GICP on radius neighbourhoods
   if (metric == 4) c.normal_method = loc::NormalMethod::Knn;  // the previous point-to-plane normals
   return c;
 }
@@ -113,7 +114,7 @@ void BM_Tnr_Align(benchmark::State& state) {
   state.counters["converged"] = r.converged();
   accuracy(state, r.T_target_source);
 }
-BENCHMARK(BM_Tnr_Align)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Tnr_Align)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(4)->Arg(5)->Unit(benchmark::kMillisecond);
 
 // Everything from the voxelised clouds: target normals and kd-tree, then registration.
 void BM_Tnr_BuildAndAlign(benchmark::State& state) {
