@@ -13,13 +13,13 @@ if(TNR_BUILD_TESTS)
   endfunction()
 
   add_library(tnr_test_support STATIC support/test_support.cpp support/alloc_counter.cpp
-    support/capture_builder.cpp support/synthetic_packets.cpp)
+    support/capture_builder.cpp support/synthetic_packets.cpp support/sim_pass.cpp)
   target_include_directories(tnr_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(tnr_test_support PUBLIC
     TNR_TEST_DATA_DIR="${TNR_TEST_DATA_DIR}"
     TNR_CONFIG_DIR="${TNR_CONFIG_DIR}"
     TNR_CLI_PATH="$<TARGET_FILE:tnr>")
-  target_link_libraries(tnr_test_support PUBLIC tnr_wiring tnr::drivers tnr::config tnr::firmware_iface
+  target_link_libraries(tnr_test_support PUBLIC tnr_wiring tnr::localisation tnr::drivers tnr::config tnr::firmware_iface
     nlohmann_json::nlohmann_json GTest::gtest)
   add_dependencies(tnr_test_support tnr)
 

@@ -47,3 +47,9 @@ target_compile_definitions(bench_prune PRIVATE TNR_TEST_DATA_DIR="${TNR_TEST_DAT
 add_executable(bench_map_store bench_map_store.cpp)
 target_link_libraries(bench_map_store PRIVATE tnr::mapping tnr_wiring benchmark::benchmark)
 target_compile_definitions(bench_map_store PRIVATE TNR_TEST_DATA_DIR="${TNR_TEST_DATA_DIR}")
+
+# Teach and repeat per scan (needs the test support library: built with the tests).
+if(TARGET tnr_test_support)
+  add_executable(bench_teach_repeat bench_teach_repeat.cpp)
+  target_link_libraries(bench_teach_repeat PRIVATE tnr_test_support tnr::localisation benchmark::benchmark)
+endif()

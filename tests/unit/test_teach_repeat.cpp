@@ -5,13 +5,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fstream>
 #include <memory>
 
 #include "alloc_counter.hpp"
+#include "sim_pass.hpp"
 #include "test_support.hpp"
-#include "tnr/drivers/hdl32e_driver.hpp"
-#include "tnr/lidar_settings.hpp"
 #include "tnr/localisation/repeat_localiser.hpp"
 #include "tnr/localisation/teach_mapper.hpp"
 #include "tnr/teach_repeat_settings.hpp"
@@ -20,66 +18,10 @@ namespace {
 
 using namespace tnr;
 
-struct Pass {
-  std::vector<std::unique_ptr<fw::Scan>> scans;
-  std::vector<loc::OdometrySample> truth;  // base poses from groundtruth.csv
-};
+using Pass = test::SimPass;
+using test::MemoryMap;
 
-class CollectSink final : public drivers::ScanSink {
- public:
-  explicit CollectSink(Pass& p) : pass_(p) {}
-  void on_scan(fw::Scan& scan) override {
-    auto copy = std::make_unique<fw::Scan>(scan.capacity());
-    copy->swap(scan);
-    pass_.scans.push_back(std::move(copy));
-  }
-
- private:
-  Pass& pass_;
-};
-
-Pass load_pass(const std::filesystem::path& dir) {
-  Pass p;
-  const tools::LidarSettings lidar =
-      tools::load_lidar_settings(std::filesystem::path(TNR_CONFIG_DIR) / "hdl32e.yaml", TNR_CONFIG_DIR);
-  auto opened = drivers::open_lidar_source("pcap://" + (dir / "lidar.pcap").string(), lidar.source);
-  EXPECT_TRUE(opened.source) << opened.error;
-  drivers::Hdl32eDriver driver(*opened.source, lidar.decoder, lidar.assembler);
-  CollectSink sink(p);
-  while (driver.poll(sink, std::chrono::milliseconds(200)) != drivers::DriverStep::EndOfStream) {
-  }
-  std::ifstream gt(dir / "groundtruth.csv");
-  std::string line;
-  std::getline(gt, line);
-  while (std::getline(gt, line)) {
-    double t, x, y, z, r, pi, yaw;
-    if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &t, &x, &y, &z, &r, &pi, &yaw) == 7)
-      p.truth.push_back({t, x, y, yaw});
-  }
-  return p;
-}
-
-// The map teach made, kept in memory.
-class MemoryMap final : public loc::LocalMapSource {
- public:
-  std::size_t node_count() const override { return poses.size(); }
-  std::uint32_t node_id(std::size_t i) const override { return static_cast<std::uint32_t>(i); }
-  Eigen::Isometry3d node_pose(std::size_t i) const override { return poses[i]; }
-  bool load(std::size_t i, mapping::FeatureCloud& out, std::string&) override {
-    out.clear();
-    for (std::size_t k = 0; k < clouds[i].size(); ++k) out.push(clouds[i].points()[k], clouds[i].classes()[k]);
-    return true;
-  }
-  std::vector<Eigen::Isometry3d> poses;
-  std::vector<mapping::FeatureCloud> clouds;
-  std::vector<double> times;
-};
-
-Eigen::Isometry3d base_from_sensor() {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() = Eigen::Vector3d(0.05, 0, 0.62);
-  return T;
-}
+Eigen::Isometry3d base_from_sensor() { return test::sim_base_from_sensor(); }
 
 class TeachRepeat : public ::testing::Test {
  protected:
@@ -90,8 +32,8 @@ class TeachRepeat : public ::testing::Test {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     r = test::run_tnr("sim --world hallway --pass repeat --offset 0.4 --seconds 8 --out " + (*dir_ / "repeat").string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    teach_ = new Pass(load_pass(*dir_ / "teach"));
-    repeat_ = new Pass(load_pass(*dir_ / "repeat"));
+    teach_ = new Pass(test::load_sim_pass(*dir_ / "teach", TNR_CONFIG_DIR));
+    repeat_ = new Pass(test::load_sim_pass(*dir_ / "repeat", TNR_CONFIG_DIR));
     settings_ = new tools::TeachRepeatSettings(
         tools::load_teach_repeat_settings(std::filesystem::path(TNR_CONFIG_DIR) / "teach_repeat.yaml"));
   }
@@ -103,7 +45,7 @@ class TeachRepeat : public ::testing::Test {
   }
   // Feeds the truth up to time t (plus a margin) into `track` as if it were the odometry.
   static void feed(const Pass& p, std::size_t& next, double t, loc::OdometryTrack& track) {
-    while (next < p.truth.size() && p.truth[next].t <= t + 0.05) track.push(p.truth[next++]);
+    test::feed_truth(p, next, t, track);
   }
   static MemoryMap teach_map(std::vector<loc::TeachStep>* steps = nullptr, std::uint64_t* allocations = nullptr) {
     const auto& s = *settings_;
@@ -118,13 +60,7 @@ class TeachRepeat : public ::testing::Test {
       const loc::TeachStep step = teach.on_scan(*scan, track);
       if (allocations && !step.new_node) *allocations += counter.count();
       if (steps) steps->push_back(step);
-      if (step.new_node) {
-        map.poses.push_back(teach.last_node().T_map_sensor);
-        map.clouds.emplace_back(teach.last_node().local_map->size());
-        for (std::size_t k = 0; k < teach.last_node().local_map->size(); ++k)
-          map.clouds.back().push(teach.last_node().local_map->points()[k], teach.last_node().local_map->classes()[k]);
-        map.times.push_back(teach.last_node().time_s);
-      }
+      if (step.new_node) map.add(teach.last_node());
     }
     return map;
   }

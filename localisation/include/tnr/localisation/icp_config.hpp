@@ -69,7 +69,7 @@ struct IcpConfig {
   // >= normal_min_spread: a single lidar ring is a line) and, for a normal, flat (smallest /
   // middle <= normal_max_flatness). Points without a usable neighbourhood do not take part in
   // the point-to-plane or GICP terms.
-  NormalMethod normal_method = NormalMethod::Radius;
+  NormalMethod normal_method = NormalMethod::Knn;
   int normal_neighbours = 10;
   double normal_radius_m = 1.0;
   int normal_min_points = 6;
