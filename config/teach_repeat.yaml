@@ -17,7 +17,7 @@ teach:
   min_inlier_ratio: 0.3
   odometry_buffer: 4096    # odometry samples held for de-skewing (ring)
 repeat:
-  min_inlier_ratio: 0.5    # acceptance test of each scan's ICP
+  min_inlier_ratio: 0.8    # acceptance test of each scan's ICP: a wrong minimum keeps ~0.6, a right one ~0.98
   max_residual: 0.25       # RMS of the kept pairs (within the ICP gate of icp.yaml)
   max_jump: 0.3            # from the odometry prior while tracking
   max_jump_deg: 5.7

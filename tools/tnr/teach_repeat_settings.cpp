@@ -47,7 +47,7 @@ TeachRepeatSettings load_teach_repeat_settings(const std::filesystem::path& file
   }
   if (auto r = root.optional_child("repeat")) {
     loc::RepeatConfig& c = s.repeat;
-    c.min_inlier_ratio = r->real("min_inlier_ratio", 0.5, 0.0, 1.0);
+    c.min_inlier_ratio = r->real("min_inlier_ratio", 0.8, 0.0, 1.0);
     c.max_residual_m = r->real("max_residual", 0.25, 0.0, 10.0);
     c.max_jump_m = r->real("max_jump", 0.3, 0.0, 100.0);
     c.max_jump_rad = r->real("max_jump_deg", 5.7, 0.0, 180.0) * kDeg;

@@ -23,7 +23,7 @@
 namespace tnr::loc {
 
 struct RepeatConfig {
-  double min_inlier_ratio = 0.5;
+  double min_inlier_ratio = 0.8;
   double max_residual_m = 0.25;
   double max_jump_m = 0.3;          // tracking: ICP vs the odometry prior
   double max_jump_rad = 0.1;
