@@ -3,8 +3,16 @@
 // eq. (1)-(2) and a running (Welford) mean and spread of all heights that fell into it. The
 // spread is what marks a cell "not observed from above" (Section 3); the Kalman variance is
 // the confidence of the fused height and goes to ICP (eq. 3's Mahalanobis weights).
+//
+// Layout: one cell is one 64-byte cache line holding everything a point updates, its height
+// intervals included (up to kInlineIntervals of them, the shipped config's 4). A scan's
+// consecutive returns land in cells far apart in a 10 MiB grid, so the insert costs what it
+// misses in the cache: one line a point, not two as with the intervals in a separate array.
+// The lowest and highest return are the hull of the intervals (height_intervals.hpp), so they
+// take no room of their own.
 #include <cstdint>
 
+#include "height_intervals.hpp"
 #include "tnr/mapping/kalman_height.hpp"
 #include "tnr/mapping/point_class.hpp"
 
@@ -18,26 +26,29 @@ enum CellFlag : std::uint8_t {
   kGap = 8,       // an interval gap higher than the robot above a thin lowest interval
 };
 
-struct Cell {
+// Intervals kept inside the cell; a config asking for more keeps them all in a side array.
+inline constexpr int kInlineIntervals = 4;
+
+struct alignas(64) Cell {
   // Kalman height (eq. 1) and variance (eq. 2); doubles would not buy anything at the 1 cm level.
   float height = 0, variance = 0;
   // Welford: running mean and sum of squared deviations of every height in the cell.
   float mean = 0, m2 = 0;
-  float min_z = 0, max_z = 0;
-  // The height the neighbourhood tests use: the lowest traversable elevation for gap cells
-  // (the ground under a bridge), the fused height otherwise.
+  // The height the neighbourhood tests use: the middle of the lowest interval for gap cells
+  // (the ground under a bridge), the fused height otherwise. Set by classify().
   float surface = 0;
-  float lowest = 0;   // top of the lowest interval (seed 002: minimum traversable elevation)
-  float overhang = 0; // gap cells: bottom of the interval above the gap (the deck's underside)
   std::uint32_t count = 0;
   std::uint8_t intervals = 0;
   PointClass cls = PointClass::Unknown;
   std::uint8_t flags = 0;
+  Interval iv[kInlineIntervals] = {};  // sorted upwards; see ElevationMap::Impl::intervals_of
 
   float spread() const noexcept { return count > 1 ? m2 / static_cast<float>(count) : 0.0f; }
 };
+static_assert(sizeof(Cell) == 64, "one cell, one cache line");
 
-// Fuses one height z with sensor variance r into the cell (everything but the intervals).
+// Fuses one height z with sensor variance r into the cell (everything but the intervals, which
+// also give the lowest and highest return).
 inline void fuse_height(Cell& c, float z, float r) noexcept {
   if (c.count == 0) {
     // No prior: the first measurement is the estimate (eq. 1-2 with an infinite prior variance).
@@ -45,7 +56,6 @@ inline void fuse_height(Cell& c, float z, float r) noexcept {
     c.variance = r;
     c.mean = z;
     c.m2 = 0;
-    c.min_z = c.max_z = z;
     c.count = 1;
     return;
   }
@@ -56,8 +66,6 @@ inline void fuse_height(Cell& c, float z, float r) noexcept {
   const float d = z - c.mean;
   c.mean += d / static_cast<float>(c.count);
   c.m2 += d * (z - c.mean);
-  if (z < c.min_z) c.min_z = z;
-  if (z > c.max_z) c.max_z = z;
 }
 
 }  // namespace tnr::mapping::detail

@@ -17,19 +17,21 @@ ElevationMap::Impl::Impl(const ElevationMapConfig& c) : config(c) {
   config.resolution_m = std::max(config.resolution_m, 0.01);
   config.size_m = std::max(config.size_m, config.resolution_m);
   config.max_intervals = std::clamp(config.max_intervals, 2, 16);
-  config.plane_fit_radius_cells = std::clamp(config.plane_fit_radius_cells, 1, 5);
+  config.plane_fit_radius_cells = std::clamp(config.plane_fit_radius_cells, 1, kMaxFitRadius);
   config.min_points_per_cell = std::max(config.min_points_per_cell, 1);
   config.features_per_class = std::max(config.features_per_class, 0);
   grid.resolution = config.resolution_m;
   grid.inv_resolution = 1.0 / config.resolution_m;
   grid.n = std::max(1, static_cast<int>(std::lround(config.size_m / config.resolution_m)));
+  grid.inv_n = 1.0 / grid.n;
   grid.centre_on(0.0, 0.0);
   interval_capacity = config.max_intervals;
   const std::size_t n2 = static_cast<std::size_t>(grid.n) * static_cast<std::size_t>(grid.n);
   cells.assign(n2, Cell{});
-  intervals.assign(n2 * static_cast<std::size_t>(interval_capacity), detail::Interval{});
+  if (interval_capacity > detail::kInlineIntervals)
+    wide_intervals.assign(n2 * static_cast<std::size_t>(interval_capacity), detail::Interval{});
   touched.assign(std::min(config.max_touched_cells, n2), 0u);
-  dirty.assign(n2, 0u);
+  dirty.assign(n2 + 1, 0u);  // +1: the branch-free append writes one past the last listed cell
   reservoir.assign(static_cast<std::size_t>(config.features_per_class) * kPointClassCount, 0u);
   join_m = static_cast<float>(config.interval_join_m);
   robot_height_m = static_cast<float>(config.robot_height_m);
@@ -39,27 +41,76 @@ ElevationMap::Impl::Impl(const ElevationMapConfig& c) : config(c) {
   max_slope2 = static_cast<float>(max_slope * max_slope);
   min_range2 = config.min_range_m * config.min_range_m;
   max_range2 = config.max_range_m * config.max_range_m;
+  variance_base = static_cast<float>(config.variance_base_m2);
+  variance_per_m = static_cast<float>(config.variance_per_m_m2);
 }
 
-bool ElevationMap::Impl::fuse(float x, float y, float z, float range) noexcept {
-  const std::int64_t i = grid.lattice(x), j = grid.lattice(y);
-  if (!grid.inside(i, j)) return false;
-  const std::size_t slot = grid.storage_inside(i, j);
-  Cell& c = cells[slot];
-  if (c.count == 0) ++observed;
-  // Sensor model (seed 002, Fig. 3): the height variance grows linearly with the beam's range.
-  const float r = static_cast<float>(config.variance_base_m2) + static_cast<float>(config.variance_per_m_m2) * range;
-  detail::fuse_height(c, z, r);
-  c.intervals = detail::add_to_intervals(intervals_of(slot), c.intervals, interval_capacity, z, join_m);
-  if (!(c.flags & detail::kQueued)) {
-    if (touched_count < touched.size()) {
-      touched[touched_count++] = static_cast<std::uint32_t>(slot);
-      c.flags |= detail::kQueued;
-    } else {
-      touched_overflow = true;
+// The insert loop, in blocks: first each point of the block is checked, transformed and mapped
+// to its cell, whose cache line is prefetched; then the block is fused in point order. A scan's
+// consecutive returns (32 lasers, ranges 1-100 m) land in cells far apart in the grid, so
+// without the prefetch every point waits for a memory access; with it the block's misses
+// overlap. The order of the updates, hence every result, is that of the points.
+template <class PointAt>
+InsertStats ElevationMap::Impl::insert_points(std::size_t count, PointAt point_at,
+                                              const Eigen::Isometry3d& T_map_sensor) noexcept {
+  InsertStats st;
+  const std::size_t before = touched_count;
+  const Eigen::Matrix3f R = T_map_sensor.linear().cast<float>();
+  const Eigen::Vector3f t = T_map_sensor.translation().cast<float>();
+  constexpr std::size_t kBlock = 32;  // enough misses in flight; small enough to stay in L1
+  struct Pending {
+    std::uint32_t slot;
+    float z, r;  // map-frame height, sensor variance (seed 002, Fig. 3)
+  };
+  Pending pending[kBlock];
+  const bool inline_intervals = wide_intervals.empty();
+  for (std::size_t k0 = 0; k0 < count; k0 += kBlock) {
+    const std::size_t k1 = std::min(count, k0 + kBlock);
+    std::size_t np = 0;
+    for (std::size_t k = k0; k < k1; ++k) {
+      const Eigen::Vector3f p = point_at(k);
+      if (!p.allFinite() || (p.x() == 0 && p.y() == 0 && p.z() == 0)) {
+        ++st.invalid;
+        continue;
+      }
+      const float r2 = p.squaredNorm();
+      if (r2 < min_range2 || r2 > max_range2) {
+        ++st.out_of_range;
+        continue;
+      }
+      const Eigen::Vector3f q = R * p + t;
+      const std::int64_t i = grid.lattice(q.x()), j = grid.lattice(q.y());
+      if (!grid.inside(i, j)) {
+        ++st.outside_grid;
+        continue;
+      }
+      const std::size_t slot = grid.storage_inside(i, j);
+      __builtin_prefetch(&cells[slot], 1);
+      // Sensor model (seed 002, Fig. 3): the height variance grows linearly with the range.
+      pending[np++] = {static_cast<std::uint32_t>(slot), q.z(), variance_base + variance_per_m * std::sqrt(r2)};
+    }
+    st.inserted += np;
+    for (std::size_t k = 0; k < np; ++k) {
+      const std::size_t slot = pending[k].slot;
+      const float z = pending[k].z;
+      Cell& c = cells[slot];
+      if (c.count == 0) ++observed;
+      detail::fuse_height(c, z, pending[k].r);
+      detail::Interval* iv =
+          inline_intervals ? c.iv : wide_intervals.data() + slot * static_cast<std::size_t>(interval_capacity);
+      c.intervals = detail::add_to_intervals(iv, c.intervals, interval_capacity, z, join_m);
+      if (!(c.flags & detail::kQueued)) {
+        if (touched_count < touched.size()) {
+          touched[touched_count++] = static_cast<std::uint32_t>(slot);
+          c.flags |= detail::kQueued;
+        } else {
+          touched_overflow = true;
+        }
+      }
     }
   }
-  return true;
+  st.touched_cells = touched_count - before;
+  return st;
 }
 
 ElevationMap::ElevationMap(const ElevationMapConfig& config) : impl_(std::make_unique<Impl>(config)) {}
@@ -109,69 +160,28 @@ void ElevationMap::clear() noexcept {
 }
 
 InsertStats ElevationMap::insert(const fw::Scan& scan, const Eigen::Isometry3d& T_map_sensor) noexcept {
-  Impl& m = *impl_;
-  InsertStats st;
-  const std::size_t before = m.touched_count;
-  const Eigen::Matrix3f R = T_map_sensor.linear().cast<float>();
-  const Eigen::Vector3f t = T_map_sensor.translation().cast<float>();
   const auto xs = scan.x(), ys = scan.y(), zs = scan.z();
-  for (std::size_t k = 0; k < xs.size(); ++k) {
-    const Eigen::Vector3f p(xs[k], ys[k], zs[k]);
-    if (!p.allFinite() || (p.x() == 0 && p.y() == 0 && p.z() == 0)) {
-      ++st.invalid;
-      continue;
-    }
-    const float r2 = p.squaredNorm();
-    if (r2 < m.min_range2 || r2 > m.max_range2) {
-      ++st.out_of_range;
-      continue;
-    }
-    const Eigen::Vector3f q = R * p + t;
-    if (m.fuse(q.x(), q.y(), q.z(), std::sqrt(r2))) ++st.inserted;
-    else ++st.outside_grid;
-  }
-  st.touched_cells = m.touched_count - before;
-  return st;
+  return impl_->insert_points(
+      xs.size(), [&](std::size_t k) { return Eigen::Vector3f(xs[k], ys[k], zs[k]); }, T_map_sensor);
 }
 
 InsertStats ElevationMap::insert(std::span<const Eigen::Vector3f> points_sensor,
                                  const Eigen::Isometry3d& T_map_sensor) noexcept {
-  Impl& m = *impl_;
-  InsertStats st;
-  const std::size_t before = m.touched_count;
-  const Eigen::Matrix3f R = T_map_sensor.linear().cast<float>();
-  const Eigen::Vector3f t = T_map_sensor.translation().cast<float>();
-  for (const Eigen::Vector3f& p : points_sensor) {
-    if (!p.allFinite() || (p.x() == 0 && p.y() == 0 && p.z() == 0)) {
-      ++st.invalid;
-      continue;
-    }
-    const float r2 = p.squaredNorm();
-    if (r2 < m.min_range2 || r2 > m.max_range2) {
-      ++st.out_of_range;
-      continue;
-    }
-    const Eigen::Vector3f q = R * p + t;
-    if (m.fuse(q.x(), q.y(), q.z(), std::sqrt(r2))) ++st.inserted;
-    else ++st.outside_grid;
-  }
-  st.touched_cells = m.touched_count - before;
-  return st;
+  return impl_->insert_points(
+      points_sensor.size(), [&](std::size_t k) { return points_sensor[k]; }, T_map_sensor);
 }
 
 CellView ElevationMap::Impl::view_of(std::size_t slot) const noexcept {
   const Cell& c = cells[slot];
-  const int n = grid.n;
-  const int si = static_cast<int>(slot % static_cast<std::size_t>(n));
-  const int sj = static_cast<int>(slot / static_cast<std::size_t>(n));
+  const detail::GridIndex::SlotPos p = grid.position(slot);
   CellView v;
-  v.centre = {grid.centre_of(grid.lattice_of_slot(si, grid.min_i)), grid.centre_of(grid.lattice_of_slot(sj, grid.min_j))};
+  v.centre = {grid.centre_of(grid.lattice_i(p)), grid.centre_of(grid.lattice_j(p))};
   v.cls = c.cls;
   v.height = c.height;
   v.variance = c.variance;
-  v.lowest = c.lowest;
-  v.min_z = c.min_z;
-  v.max_z = c.max_z;
+  v.lowest = lowest_of(slot);
+  v.min_z = min_z_of(slot);
+  v.max_z = max_z_of(slot);
   v.height_spread = c.spread();
   v.mean = c.mean;
   v.count = c.count;
@@ -209,7 +219,7 @@ std::array<std::size_t, kPointClassCount> ElevationMap::class_counts() const noe
 
 std::size_t ElevationMap::footprint_bytes() const noexcept {
   const Impl& m = *impl_;
-  return sizeof(Impl) + m.cells.capacity() * sizeof(Cell) + m.intervals.capacity() * sizeof(detail::Interval) +
+  return sizeof(Impl) + m.cells.capacity() * sizeof(Cell) + m.wide_intervals.capacity() * sizeof(detail::Interval) +
          (m.touched.capacity() + m.dirty.capacity() + m.reservoir.capacity()) * sizeof(std::uint32_t);
 }
 

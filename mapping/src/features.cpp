@@ -23,15 +23,15 @@ struct SplitMix64 {
 
 Eigen::Vector3f ElevationMap::Impl::feature_of(std::size_t slot) const noexcept {
   const detail::Cell& c = cells[slot];
-  const int n = grid.n;
-  const double x = grid.centre_of(grid.lattice_of_slot(static_cast<int>(slot % static_cast<std::size_t>(n)), grid.min_i));
-  const double y = grid.centre_of(grid.lattice_of_slot(static_cast<int>(slot / static_cast<std::size_t>(n)), grid.min_j));
+  const detail::GridIndex::SlotPos p = grid.position(slot);
+  const double x = grid.centre_of(grid.lattice_i(p));
+  const double y = grid.centre_of(grid.lattice_j(p));
   float z = c.height;
   // A vertical structure's fused height depends on the view point; its lowest point does not
   // (seed 002: d_v compares the lowest points). A gap cell's distinctive structure is the
   // underside of what overhangs the passage.
-  if (c.cls == PointClass::Vertical) z = c.min_z;
-  else if (c.cls == PointClass::Gap) z = c.overhang;
+  if (c.cls == PointClass::Vertical) z = min_z_of(slot);
+  else if (c.cls == PointClass::Gap) z = overhang_of(slot);
   return {static_cast<float>(x), static_cast<float>(y), z};
 }
 

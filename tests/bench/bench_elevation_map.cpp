@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <string>
 
 #include "tnr/cloud_files.hpp"
 #include "tnr/elevation_settings.hpp"
@@ -92,6 +93,12 @@ void BM_ExtractFeatures(benchmark::State& state) {
   }
   state.counters["allocs"] = static_cast<double>(g_allocations.load() - before) / static_cast<double>(state.iterations());
   state.counters["features"] = static_cast<double>(out.size());
+  // Cells per class of the real scan: an optimisation of the mapper must leave these (all but
+  // rounding) as they were.
+  const auto counts = map.class_counts();
+  for (std::size_t k = 0; k < tnr::mapping::kPointClassCount; ++k)
+    state.counters[std::string("n_") + std::string(tnr::mapping::kPointClassNames[k])] =
+        static_cast<double>(counts[k]);
 }
 BENCHMARK(BM_ExtractFeatures)->Unit(benchmark::kMillisecond);
 

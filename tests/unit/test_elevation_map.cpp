@@ -464,6 +464,29 @@ TEST(ElevationMap, ScanOverloadMatchesPointOverload) {
   EXPECT_EQ(a.class_counts(), b.class_counts());
 }
 
+// Up to 4 intervals live in the cell's cache line; a config asking for more keeps them in a side
+// array. Both keep the same set, and the lowest/highest return are the set's hull.
+TEST(ElevationMap, IntervalsBeyondTheInlineFourKeepEveryLevel) {
+  std::vector<Eigen::Vector3f> pts;
+  for (int level = 5; level >= 0; --level) pts.emplace_back(3.0f, 4.0f, 0.5f * static_cast<float>(level) - 1.0f);
+  for (int cap : {4, 8}) {
+    ElevationMapConfig c = small_config();
+    c.max_intervals = cap;
+    ElevationMap m(c);
+    m.insert(pts, Eigen::Isometry3d::Identity());
+    m.classify();
+    const auto v = m.cell_at({3.0, 4.0});
+    ASSERT_TRUE(v);
+    EXPECT_EQ(v->intervals, cap == 4 ? 4 : 6) << cap;
+    EXPECT_FLOAT_EQ(v->min_z, -1.0f) << cap;
+    EXPECT_FLOAT_EQ(v->max_z, 1.5f) << cap;
+    // With 8 every level is its own interval: the lowest traversable elevation is the bottom one.
+    if (cap == 8) {
+      EXPECT_FLOAT_EQ(v->lowest, -1.0f);
+    }
+  }
+}
+
 TEST(ElevationMap, TouchedOverflowStillClassifiesEverything) {
   Scene s;
   s.patch(-5, 5, -5, 5, 0.0);
