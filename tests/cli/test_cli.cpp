@@ -138,22 +138,31 @@ TEST(Cli, ABadConfigNamesTheFileAndKey) {
   EXPECT_EQ(count_lines(r.err), 1);
 }
 
-TEST(Cli, DemoDrivesASimulatedRouteTwiceAndChecksEachPass) {
+TEST(Cli, DemoTeachesPrunesAndRepeatsASimulatedRoute) {
   TempDir out;
   const auto r = run_tnr("demo --json --out " + q(out.path()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  for (const char* pass : {"teach", "repeat"}) {
-    SCOPED_TRACE(pass);
-    const auto& p = j[pass];
-    EXPECT_GT(p["scans"].get<int>(), 250);  // ~30 s at 10 Hz
-    EXPECT_EQ(p["dropped"], 0);
-    EXPECT_EQ(p["faults"], "none");
-    EXPECT_NEAR(p["odometry"]["x"].get<double>(), p["truth"]["x"].get<double>(), 0.1);
-    EXPECT_TRUE(std::filesystem::exists(out / pass / "lidar.pcap"));
-  }
-  EXPECT_NEAR(j["teach"]["cross_track_m"].get<double>(), 0.0, 0.05);
-  EXPECT_NEAR(j["repeat"]["cross_track_m"].get<double>(), 0.5, 0.1);
+  // The simulated passes: the hallway's 22 m, taught, then repeated 0.5 m to the left.
+  EXPECT_NEAR(j["simulate"]["teach"]["distance_m"].get<double>(), 22.0, 0.5);
+  EXPECT_DOUBLE_EQ(j["simulate"]["repeat"]["offset"].get<double>(), 0.5);
+  // Teach: a dense map, every scan decoded, a node every ~0.2 m along the route.
+  EXPECT_EQ(j["teach"]["lidar"]["dropped"], 0);
+  EXPECT_GT(j["teach"]["nodes"].get<int>(), 60);
+  EXPECT_NEAR(j["teach"]["route_length_m"].get<double>(), j["simulate"]["teach"]["distance_m"].get<double>(), 1.5);
+  // Prune: a subset, first and last kept.
+  const auto& p = j["prune"];
+  EXPECT_LE(p["nodes_after"].get<int>(), p["nodes_before"].get<int>());
+  ASSERT_GE(p["kept_ids"].size(), 2u);
+  EXPECT_EQ(p["kept_ids"].front(), 0);
+  EXPECT_EQ(p["kept_ids"].back().get<int>(), p["nodes_before"].get<int>() - 1);
+  // Repeat on the pruned map, judged against the truth.
+  EXPECT_GE(j["repeat"]["localised_fraction"].get<double>(), 0.98);
+  EXPECT_NEAR(j["eval"]["true_cross_track_mean_m"].get<double>(), 0.5, 0.1);
+  EXPECT_LT(j["eval"]["cross_track_error_mean_m"].get<double>(), 0.05);
+  EXPECT_EQ(j["eval"]["wrong"].get<int>(), 0);
+  for (const char* f : {"dense.tnrmap", "pruned.tnrmap", "traj.csv", "prune.png", "elevation.png", "teach/lidar.pcap", "repeat/base.candump"})
+    EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
 }
 
 TEST(Cli, DemoDecodesARealCaptureAndSummarisesEachScan) {
