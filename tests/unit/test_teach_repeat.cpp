@@ -139,8 +139,6 @@ TEST_F(TeachRepeat, RepeatLocalisesAtTheOffsetSwitchesNodesAndDoesNotAllocatePer
 
 TEST_F(TeachRepeat, AStartOutsideTheAcquisitionEllipsoidIsLostNotBelieved) {
   MemoryMap map = teach_map();
-  // Shift the whole map 2 m sideways: every scan now looks 2 m off, outside the 0.75 m semi-axis.
-  for (auto& p : map.poses) p.translation().y() += 0.0;
   std::vector<Eigen::Vector2d> path;
   for (const auto& p : map.poses) path.push_back(p.translation().head<2>());
   const auto& s = *settings_;
