@@ -68,7 +68,7 @@ void encode_node_blob(const MapNode& node, std::vector<std::uint8_t>& out, int z
 
   std::vector<std::uint8_t> payload(floats.size() * 4 + n);
   shuffle(floats, payload.data());
-  std::memcpy(payload.data() + floats.size() * 4, cloud.classes().data(), n);
+  if (n > 0) std::memcpy(payload.data() + floats.size() * 4, cloud.classes().data(), n);
 
   std::uint8_t flags = 0;
   std::vector<std::uint8_t> packed;
@@ -91,7 +91,7 @@ void encode_node_blob(const MapNode& node, std::vector<std::uint8_t>& out, int z
   put_u32(out.data() + 12, static_cast<std::uint32_t>(m));
   put_u32(out.data() + 16, static_cast<std::uint32_t>(payload.size()));
   put_u32(out.data() + 20, static_cast<std::uint32_t>(body.size()));
-  std::memcpy(out.data() + kNodeHeaderBytes, body.data(), body.size());
+  if (!body.empty()) std::memcpy(out.data() + kNodeHeaderBytes, body.data(), body.size());
 }
 
 bool decode_node_blob(std::span<const std::uint8_t> blob, MapNode& node, std::string& error) {

@@ -65,7 +65,7 @@ inline mapping::TopometricMap make_map(std::size_t nodes, std::size_t points, st
 // Bit-for-bit equality of two arrays of trivially copyable values.
 template <class A, class B>
 bool same_bits(const A& a, const B& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0;
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0);
 }
 
 }  // namespace tnr::test
