@@ -59,6 +59,7 @@ IcpConfig seed000_preset() noexcept {
   c.max_correspondence_distance_m = 1e3;  // libpointmatcher's chain had no distance limit
   c.translation_epsilon_m = 1e-3;         // its differential transformation checker: 0.001
   c.rotation_epsilon_rad = 1e-3;
+  c.coarse_stride = 1;  // libpointmatcher iterated on one sample throughout
   return c;
 }
 
@@ -87,68 +88,90 @@ Geometry analyse(const Moments& m, const GeometryLimits& limits) noexcept {
   return g;
 }
 
-void RadiusIndex::build(const Eigen::Vector3f* pts, std::size_t n, float radius) noexcept {
+void NeighbourhoodIndex::build(const Eigen::Vector3f* pts, std::size_t n, float radius, int k) noexcept {
   pts_ = pts;
   n_ = std::min(n, next_.size());
+  k_ = std::clamp(k, 0, 32);
   inv_ = 1.0f / radius;
   r2_ = radius * radius;
+  n_cells_ = 0;
   constexpr std::uint32_t kNone = 0xFFFFFFFFu;
   cells_.clear(n_);
   for (std::size_t i = 0; i < n_; ++i) {
     bool inserted = false;
-    std::uint32_t* head = cells_.find_or_insert(key(pts[i], 0, 0, 0), kNone, inserted);
-    if (!head) {
+    std::uint32_t* head =
+        cells_.find_or_insert(cell_key(coord(pts[i].x()), coord(pts[i].y()), coord(pts[i].z())), kNone, inserted);
+    if (!head) {  // cannot happen below capacity; the point is simply left out
       next_[i] = kNone;
       continue;
     }
+    if (inserted) occupied_[n_cells_++] = static_cast<std::uint32_t>(i);
     next_[i] = *head;
     *head = static_cast<std::uint32_t>(i);
   }
+  // A cell's list runs from its last-inserted point: re-point each cell at its head.
+  for (std::size_t c = 0; c < n_cells_; ++c) {
+    const Eigen::Vector3f& p = pts[occupied_[c]];
+    occupied_[c] = *cells_.find(cell_key(coord(p.x()), coord(p.y()), coord(p.z())));
+  }
 }
 
-Moments RadiusIndex::moments(const Eigen::Vector3f& p) const noexcept {
+std::size_t NeighbourhoodIndex::gather(const Eigen::Vector3f& p) const noexcept {
   constexpr std::uint32_t kNone = 0xFFFFFFFFu;
-  Moments m;
-  for (int dx = -1; dx <= 1; ++dx)
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dz = -1; dz <= 1; ++dz) {
-        const std::uint32_t* head = cells_.find(key(p, dx, dy, dz));
+  const std::int64_t cx = coord(p.x()), cy = coord(p.y()), cz = coord(p.z());
+  std::size_t count = 0;
+  for (std::int64_t dx = -1; dx <= 1; ++dx)
+    for (std::int64_t dy = -1; dy <= 1; ++dy)
+      for (std::int64_t dz = -1; dz <= 1; ++dz) {
+        const std::uint32_t* head = cells_.find(cell_key(cx + dx, cy + dy, cz + dz));
         if (!head) continue;
-        for (std::uint32_t j = *head; j != kNone; j = next_[j]) {
-          const Eigen::Vector3f d = pts_[j] - p;
-          if (d.squaredNorm() <= r2_) m.add(d);
+        for (std::uint32_t j = *head; j != kNone && count < block_x_.size(); j = next_[j]) {
+          block_x_[count] = pts_[j].x();
+          block_y_[count] = pts_[j].y();
+          block_z_[count] = pts_[j].z();
+          ++count;
         }
       }
+  return count;
+}
+
+Moments NeighbourhoodIndex::radius_in_block(const Eigen::Vector3f& p, std::size_t count) const noexcept {
+  Moments m;
+  for (std::size_t j = 0; j < count; ++j) {
+    const Eigen::Vector3f d(block_x_[j] - p.x(), block_y_[j] - p.y(), block_z_[j] - p.z());
+    if (d.squaredNorm() <= r2_) m.add(d);
+  }
   return m;
 }
 
-Moments RadiusIndex::knn_moments(const Eigen::Vector3f& p, int k) const noexcept {
-  constexpr std::uint32_t kNone = 0xFFFFFFFFu;
-  k = std::clamp(k, 1, 32);
-  std::array<std::uint32_t, 32> nb{};
+Moments NeighbourhoodIndex::knn_in_block(const Eigen::Vector3f& p, std::size_t count) const noexcept {
+  const auto kk = static_cast<std::size_t>(k_);
   std::array<float, 32> nd{};
-  int got = 0;
-  for (int dx = -1; dx <= 1; ++dx)
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dz = -1; dz <= 1; ++dz) {
-        const std::uint32_t* head = cells_.find(key(p, dx, dy, dz));
-        if (!head) continue;
-        for (std::uint32_t j = *head; j != kNone; j = next_[j]) {
-          const float d2 = (pts_[j] - p).squaredNorm();
-          if (d2 > r2_) continue;
-          if (got == k && d2 >= nd[static_cast<std::size_t>(k - 1)]) continue;
-          int pos = got < k ? got++ : k - 1;  // insertion into a small sorted array
-          while (pos > 0 && nd[static_cast<std::size_t>(pos - 1)] > d2) {
-            nd[static_cast<std::size_t>(pos)] = nd[static_cast<std::size_t>(pos - 1)];
-            nb[static_cast<std::size_t>(pos)] = nb[static_cast<std::size_t>(pos - 1)];
-            --pos;
-          }
-          nd[static_cast<std::size_t>(pos)] = d2;
-          nb[static_cast<std::size_t>(pos)] = j;
-        }
-      }
+  std::array<std::uint32_t, 32> nb{};
+  // All distances first (a loop the compiler vectorises), then the k smallest within the radius.
+  const float px = p.x(), py = p.y(), pz = p.z();
+  float* d2s = block_d2_.data();
+  for (std::size_t j = 0; j < count; ++j) {
+    const float dx = block_x_[j] - px, dy = block_y_[j] - py, dz = block_z_[j] - pz;
+    d2s[j] = dx * dx + dy * dy + dz * dz;
+  }
+  std::size_t got = 0;
+  float worst = r2_;  // a candidate must beat this: the radius, then the k-th so far
+  for (std::size_t j = 0; j < count; ++j) {
+    const float d2 = d2s[j];
+    if (d2 > worst) continue;
+    std::size_t pos = got < kk ? got++ : kk - 1;  // insertion into a small sorted array
+    while (pos > 0 && nd[pos - 1] > d2) {
+      nd[pos] = nd[pos - 1];
+      nb[pos] = nb[pos - 1];
+      --pos;
+    }
+    nd[pos] = d2;
+    nb[pos] = static_cast<std::uint32_t>(j);
+    if (got == kk) worst = std::min(worst, nd[kk - 1]);
+  }
   Moments m;
-  for (int i = 0; i < got; ++i) m.add(pts_[nb[static_cast<std::size_t>(i)]] - p);
+  for (std::size_t j = 0; j < got; ++j) m.add(Eigen::Vector3f(block_x_[nb[j]] - px, block_y_[nb[j]] - py, block_z_[nb[j]] - pz));
   return m;
 }
 
@@ -241,26 +264,14 @@ IcpStatus IcpTarget::build(const FeatureCloud& reference, std::uint64_t seed) no
     std::vector<detail::Geometry> geo(need_geometry ? n : 0);
     if (need_geometry) {
       const detail::GeometryLimits limits = detail::limits_of(c);
-      if (c.normal_method == NormalMethod::Knn) {
-        detail::CloudAdaptor all{in_pts.data(), n};
-        detail::KdTree tree(3, all, nanoflann::KDTreeSingleIndexAdaptorParams(16));
-        const int k = std::clamp(c.normal_neighbours, 3, 64);
-        std::array<std::uint32_t, 64> idx{};
-        std::array<float, 64> d2{};
-        for (std::size_t i = 0; i < n; ++i) {
-          nanoflann::KNNResultSet<float, std::uint32_t> rs(static_cast<std::size_t>(k));
-          rs.init(idx.data(), d2.data());
-          tree.findNeighbors(rs, in_pts[i].data(), nanoflann::SearchParams());
-          detail::Moments mo;
-          for (std::size_t j = 0; j < rs.size(); ++j) mo.add(in_pts[idx[j]] - in_pts[i]);
-          geo[i] = detail::analyse(mo, limits);
-        }
-      } else {
-        detail::RadiusIndex index;
-        index.reserve(n);
-        index.build(in_pts.data(), n, static_cast<float>(c.normal_radius_m));
-        for (std::size_t i = 0; i < n; ++i) geo[i] = detail::analyse(index.moments(in_pts[i]), limits);
-      }
+      // The same neighbourhoods as the source's (Icp::Impl::compute_source_geometry).
+      detail::NeighbourhoodIndex index;
+      index.reserve(n);
+      const int k = c.normal_method == NormalMethod::Knn ? std::clamp(c.normal_neighbours, 1, 32) : 0;
+      index.build(in_pts.data(), n, static_cast<float>(c.normal_radius_m), k);
+      index.for_each_neighbourhood(nullptr, [&](std::uint32_t i, const detail::Moments& mo) {
+        geo[i] = detail::analyse(mo, limits);
+      });
     }
 
     // Sub-sample (Bernoulli, seeded); drop points the metric cannot use.
@@ -321,33 +332,40 @@ IcpStatus IcpTarget::build(const FeatureCloud& reference, std::uint64_t seed) no
 // ---------------------------------------------------------------------------------------------
 // Icp
 
+namespace {
+constexpr std::uint32_t kNoPartner = 0xFFFFFFFFu;
+// The last correspondence search of a source point: where it was, what it found (an index into
+// all of the target's points), and how far it may move before the nearest can change.
+struct Partner {
+  Eigen::Vector3f query = Eigen::Vector3f::Zero();
+  float margin2 = 0.0f;
+  std::uint32_t target = kNoPartner, second = kNoPartner;  // its nearest and second nearest
+};
+}  // namespace
+
 struct Icp::Impl {
   IcpConfig config;
-  // Per sampled source point (index s into `sample`).
+  // Per sampled source point (index s into `sample`), and a per-point mark of the sample.
   std::vector<std::uint32_t> sample;
-  std::vector<Eigen::Vector3f> src_normal;
-  std::vector<Eigen::Matrix3f> src_cov;
-  std::vector<std::uint8_t> src_flags;  // bit 0: normal, bit 1: covariance
+  std::vector<std::uint8_t> sampled;
+  std::vector<Partner> partners;  // per sampled point: its last correspondence search
   // Per correspondence.
   std::vector<std::uint32_t> pair_src, pair_tgt;
   std::vector<float> pair_d2, scratch;
-  // Source neighbourhoods (radius search in a fixed-capacity cell hash).
-  detail::RadiusIndex index;
-  // prepare_source(): geometry of every source point, indexed by point (not by sample).
-  std::vector<Eigen::Vector3f> prep_normal;
-  std::vector<Eigen::Matrix3f> prep_cov;
-  std::vector<std::uint8_t> prep_flags;
+  // Source neighbourhoods (fixed-capacity cell hash).
+  detail::NeighbourhoodIndex index;
+  // Geometry of the source points, indexed by point: all of them after prepare_source(), or
+  // only the sampled ones when align() computed it (then `prepared` is null).
+  std::vector<Eigen::Vector3f> src_normal;
+  std::vector<Eigen::Matrix3f> src_cov;
+  std::vector<std::uint8_t> src_flags;  // bit 0: normal, bit 1: covariance
   const FeatureCloud* prepared = nullptr;
   std::size_t prepared_size = 0;
   bool needs_source_geometry() const noexcept {
     return config.metric == ErrorMetric::Gicp || config.max_normal_angle_rad < std::numbers::pi;
   }
-  detail::Geometry geometry_of(std::span<const Eigen::Vector3f> pts, std::uint32_t i) const noexcept {
-    const detail::GeometryLimits limits = detail::limits_of(config);
-    return detail::analyse(config.normal_method == NormalMethod::Knn ? index.knn_moments(pts[i], config.normal_neighbours)
-                                                                     : index.moments(pts[i]),
-                           limits);
-  }
+  // The geometry of the source points marked in `wanted` (nullptr: all of the first n).
+  void compute_source_geometry(std::span<const Eigen::Vector3f> pts, const std::uint8_t* wanted) noexcept;
 };
 
 namespace {
@@ -361,18 +379,17 @@ Icp::Icp(const IcpConfig& config) : impl_(std::make_unique<Impl>()) {
   m.config = config;
   const std::size_t cap = config.max_source_points;
   m.sample.resize(cap);
+  m.partners.resize(cap);
   m.pair_src.resize(cap);
   m.pair_tgt.resize(cap);
   m.pair_d2.resize(cap);
   m.scratch.resize(cap);
   if (m.needs_source_geometry()) {
+    m.sampled.resize(cap);
+    m.index.reserve(cap);
     m.src_normal.resize(cap);
     m.src_flags.resize(cap);
     if (config.metric == ErrorMetric::Gicp) m.src_cov.resize(cap);
-    m.index.reserve(cap);
-    m.prep_normal.resize(cap);
-    m.prep_flags.resize(cap);
-    if (config.metric == ErrorMetric::Gicp) m.prep_cov.resize(cap);
   }
 }
 Icp::~Icp() = default;
@@ -380,20 +397,25 @@ Icp::Icp(Icp&&) noexcept = default;
 Icp& Icp::operator=(Icp&&) noexcept = default;
 const IcpConfig& Icp::config() const noexcept { return impl_->config; }
 
+void Icp::Impl::compute_source_geometry(std::span<const Eigen::Vector3f> pts, const std::uint8_t* wanted) noexcept {
+  const int k = config.normal_method == NormalMethod::Knn ? std::clamp(config.normal_neighbours, 1, 32) : 0;
+  index.build(pts.data(), pts.size(), static_cast<float>(config.normal_radius_m), k);
+  const detail::GeometryLimits limits = detail::limits_of(config);
+  const bool gicp = config.metric == ErrorMetric::Gicp;
+  index.for_each_neighbourhood(wanted, [&](std::uint32_t i, const detail::Moments& mo) {
+    const detail::Geometry g = detail::analyse(mo, limits);
+    src_flags[i] = flags_of(g);
+    src_normal[i] = g.normal;
+    if (gicp) src_cov[i] = g.cov;
+  });
+}
+
 void Icp::prepare_source(const FeatureCloud& source) noexcept {
   Impl& m = *impl_;
   m.prepared = nullptr;
   if (!m.needs_source_geometry()) return;  // nothing to reuse
-  const std::size_t n = std::min(source.size(), m.prep_flags.size());
-  const auto pts = source.points().subspan(0, n);
-  m.index.build(pts.data(), n, static_cast<float>(m.config.normal_radius_m));
-  const bool gicp = m.config.metric == ErrorMetric::Gicp;
-  for (std::size_t i = 0; i < n; ++i) {
-    const detail::Geometry g = m.geometry_of(pts, static_cast<std::uint32_t>(i));
-    m.prep_flags[i] = flags_of(g);
-    m.prep_normal[i] = g.normal;
-    if (gicp) m.prep_cov[i] = g.cov;
-  }
+  const std::size_t n = std::min(source.size(), m.src_flags.size());
+  m.compute_source_geometry(source.points().subspan(0, n), nullptr);
   m.prepared = &source;
   m.prepared_size = source.size();
 }
@@ -469,22 +491,19 @@ IcpResult Icp::align(const IcpTarget& target, const FeatureCloud& source, const 
   }
   if (ns < c.min_points) return res;
 
-  // Source geometry: from prepare_source() (indexed by point) or now, for the sample only.
-  const bool by_point = m.prepared == &source && m.prepared_size == source.size() && m.needs_source_geometry();
-  const std::uint8_t* flags = by_point ? m.prep_flags.data() : m.src_flags.data();
-  const Eigen::Vector3f* src_normals = by_point ? m.prep_normal.data() : m.src_normal.data();
-  const Eigen::Matrix3f* src_covs = by_point ? m.prep_cov.data() : m.src_cov.data();
-  if (m.needs_source_geometry() && !by_point) {
-    m.index.build(pts.data(), n_src, static_cast<float>(c.normal_radius_m));
-    for (std::size_t s = 0; s < ns; ++s) {
-      const detail::Geometry g = m.geometry_of(pts, m.sample[s]);
-      m.src_flags[s] = flags_of(g);
-      m.src_normal[s] = g.normal;
-      if (gicp) m.src_cov[s] = g.cov;
-    }
+  // Source geometry (by point): from prepare_source(), or now for the sampled points only.
+  const std::uint8_t* flags = m.src_flags.data();
+  const Eigen::Vector3f* src_normals = m.src_normal.data();
+  const Eigen::Matrix3f* src_covs = m.src_cov.data();
+  if (m.needs_source_geometry() && !(m.prepared == &source && m.prepared_size == source.size())) {
+    m.prepared = nullptr;  // the arrays are about to hold this source's sampled points only
+    std::fill_n(m.sampled.begin(), n_src, std::uint8_t{0});
+    for (std::size_t s = 0; s < ns; ++s) m.sampled[m.sample[s]] = 1;
+    m.compute_source_geometry(pts, m.sampled.data());
   }
 
   const double dmax2 = c.max_correspondence_distance_m * c.max_correspondence_distance_m;
+  const float dmax2f = static_cast<float>(std::min(dmax2, 1e30));
   const double noise2 = c.point_noise_m * c.point_noise_m;
   // GICP residual in metres for the kernel and the reported RMS: along the normal the summed
   // covariance is about 2 eps, so sqrt(2 eps e^T W e) is the plane distance.
@@ -496,25 +515,48 @@ IcpResult Icp::align(const IcpTarget& target, const FeatureCloud& source, const 
   std::size_t kept = 0;
   bool converged = false;
   int it = 0;
+  std::fill_n(m.partners.begin(), ns, Partner{});
+  std::size_t last_visited = ns;
+  bool coarse = c.coarse_stride > 1 && ns >= c.coarse_min_points;
   for (; it < c.max_iterations; ++it) {
     const Eigen::Matrix3f Rf = T.linear().cast<float>();
     const Eigen::Vector3f tf = T.translation().cast<float>();
-    // 1. Correspondences.
-    std::size_t np = 0;
-    for (std::size_t s = 0; s < ns; ++s) {
+    // 1. Correspondences (of every step-th sampled point: see coarse_stride).
+    const std::size_t step = coarse ? static_cast<std::size_t>(c.coarse_stride) : 1;
+    std::size_t np = 0, visited = 0;
+    for (std::size_t s = 0; s < ns; s += step) {
+      ++visited;
       const std::uint32_t i = m.sample[s];
-      const std::size_t gi = by_point ? i : s;
+      const std::size_t gi = i;
       if (gicp && !(flags[gi] & 2)) continue;
       const std::size_t b = match_bucket(class_aware, cls[i]);
       if (b >= mapping::kPointClassCount || !t.trees[b]) continue;
       const Eigen::Vector3f q = Rf * pts[i] + tf;
-      std::uint32_t j = 0;
-      float d2 = 0;
-      nanoflann::KNNResultSet<float, std::uint32_t> rs(1);
-      rs.init(&j, &d2);
-      t.trees[b]->findNeighbors(rs, q.data(), nanoflann::SearchParams());
-      if (rs.size() == 0 || d2 > dmax2) continue;
-      const std::uint32_t jt = static_cast<std::uint32_t>(t.offset[b]) + j;
+      // Reuse the last pair while the query has moved less than half the gap between its two
+      // nearest target points at the last search (exact: no other point can have become
+      // nearer); otherwise search, bounded by the correspondence distance.
+      Partner& last = m.partners[s];
+      float d2;
+      if (last.target != kNoPartner && (q - last.query).squaredNorm() < last.margin2) {
+        d2 = (t.points[last.target] - q).squaredNorm();
+      } else {
+        detail::BoundedNearestTwo rs(dmax2f);
+        const auto off = static_cast<std::uint32_t>(t.offset[b]);
+        for (const std::uint32_t known : {last.target, last.second})
+          if (known != kNoPartner) rs.seed(known - off, (t.points[known] - q).squaredNorm());
+        t.trees[b]->findNeighbors(rs, q.data(), nanoflann::SearchParams());
+        last.query = q;
+        if (!rs.found()) {
+          last.target = last.second = kNoPartner;  // nothing within the bound: search again next time
+          continue;
+        }
+        last.target = off + rs.best;
+        last.second = rs.second == detail::BoundedNearestTwo::kNone ? kNoPartner : off + rs.second;
+        const float margin = 0.5f * (std::sqrt(rs.second2) - std::sqrt(rs.best2));
+        last.margin2 = margin * margin;
+        d2 = rs.best2;
+      }
+      const std::uint32_t jt = last.target;
       if (normal_filter) {
         if (!(flags[gi] & 1)) continue;
         if (t.normals[jt].squaredNorm() > 0.5f && std::abs((Rf * src_normals[gi]).dot(t.normals[jt])) < cos_max)
@@ -570,16 +612,17 @@ IcpResult Icp::align(const IcpTarget& target, const FeatureCloud& source, const 
         sum_wr2 += w * r * r;
       } else {
         Eigen::Matrix3d W;
-        double r;
+        double r2;  // squared residual in metres (see gicp_scale)
         if (gicp) {
           // Segal et al. GICP: Sigma = C_q + R C_p R^T, weight Sigma^-1.
-          const std::size_t gi = by_point ? i : s;
-          const Eigen::Matrix3d S = t.covs[j].cast<double>() + R * src_covs[gi].cast<double>() * R.transpose();
-          W = S.inverse();
-          r = std::sqrt(gicp_scale * e.dot(W * e));
+          const Eigen::Matrix3d RC = R * src_covs[i].cast<double>();
+          Eigen::Matrix3d S = t.covs[j].cast<double>();
+          S.noalias() += RC * R.transpose();
+          W = detail::symmetric_inverse(S);
+          r2 = gicp_scale * e.dot(W * e);
         } else {
           W.setIdentity();
-          r = e.norm();
+          r2 = e.squaredNorm();
           if (c.mahalanobis) {
             const Eigen::Vector3d rz = R.col(2);
             Eigen::Matrix3d S = 2 * noise2 * Eigen::Matrix3d::Identity() + static_cast<double>(var[i]) * rz * rz.transpose();
@@ -587,25 +630,30 @@ IcpResult Icp::align(const IcpTarget& target, const FeatureCloud& source, const 
             W = 2 * noise2 * S.inverse();
           }
         }
-        W *= kernel_weight(c.kernel, r, c.kernel_scale_m);
-        Eigen::Matrix<double, 3, 6> J;
-        J.leftCols<3>().setIdentity();
-        J(0, 3) = 0;      J(0, 4) = p.z();  J(0, 5) = -p.y();
-        J(1, 3) = -p.z(); J(1, 4) = 0;      J(1, 5) = p.x();
-        J(2, 3) = p.y();  J(2, 4) = -p.x(); J(2, 5) = 0;
-        H.noalias() += J.transpose() * W * J;
-        g.noalias() += J.transpose() * (W * e);
-        sum_r2 += r * r;
-        sum_wr2 += e.dot(W * e);
+        if (c.kernel != RobustKernel::None) W *= kernel_weight(c.kernel, std::sqrt(r2), c.kernel_scale_m);
+        // J = [I | A] with A = -[p]x (the left perturbation): H += J^T W J and g += J^T W e by
+        // blocks (the lower-left block is filled from the upper-right one after the loop).
+        Eigen::Matrix3d A;
+        A << 0, p.z(), -p.y(), -p.z(), 0, p.x(), p.y(), -p.x(), 0;
+        const Eigen::Matrix3d WA = W * A;
+        const Eigen::Vector3d We = W * e;
+        H.topLeftCorner<3, 3>() += W;
+        H.topRightCorner<3, 3>() += WA;
+        H.bottomRightCorner<3, 3>().noalias() += A.transpose() * WA;
+        g.head<3>() += We;
+        g.tail<3>().noalias() += A.transpose() * We;
+        sum_r2 += r2;
+        sum_wr2 += e.dot(We);
       }
       ++kept;
     }
+    if (!plane) H.bottomLeftCorner<3, 3>() = H.topRightCorner<3, 3>().transpose();
     if (kept < c.min_correspondences) {
       res.status = IcpStatus::TooFewCorrespondences;
       res.T_target_source = T;
       res.iterations = it + 1;
       res.correspondences = kept;
-      res.inlier_ratio = static_cast<double>(kept) / static_cast<double>(ns);
+      res.inlier_ratio = static_cast<double>(kept) / static_cast<double>(visited);
       return res;
     }
     // 4. Solve and update.
@@ -619,6 +667,11 @@ IcpResult Icp::align(const IcpTarget& target, const FeatureCloud& source, const 
       return res;
     }
     T = apply_update(d, T);
+    last_visited = visited;
+    if (coarse) {
+      if (d.head<3>().norm() < c.coarse_switch_m && d.tail<3>().norm() < c.coarse_switch_rad) coarse = false;
+      continue;
+    }
     if (d.head<3>().norm() < c.translation_epsilon_m && d.tail<3>().norm() < c.rotation_epsilon_rad) {
       converged = true;
       ++it;
@@ -629,7 +682,7 @@ IcpResult Icp::align(const IcpTarget& target, const FeatureCloud& source, const 
   res.T_target_source = T;
   res.iterations = it;
   res.correspondences = kept;
-  res.inlier_ratio = static_cast<double>(kept) / static_cast<double>(ns);
+  res.inlier_ratio = static_cast<double>(kept) / static_cast<double>(std::max<std::size_t>(last_visited, 1));
   res.residual = std::sqrt(sum_r2 / static_cast<double>(std::max<std::size_t>(kept, 1)));
   Eigen::SelfAdjointEigenSolver<Mat6> es(H);
   res.eigenvalues = es.eigenvalues();

@@ -53,6 +53,40 @@ struct CloudAdaptor {
 using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CloudAdaptor>, CloudAdaptor, 3,
                                                    std::uint32_t>;
 
+// The nearest and second-nearest neighbours no farther than a bound (squared distances). nanoflann
+// prunes every branch beyond the bound from the start instead of after the first leaf. The gap
+// between the two lets the next iteration keep the pair without searching: a query that moved
+// by less than (d2 - d1) / 2 still has the same nearest (see Icp::align).
+struct BoundedNearestTwo {
+  static constexpr std::uint32_t kNone = 0xFFFFFFFFu;
+  float best2, second2;
+  std::uint32_t best = kNone, second = kNone;
+  explicit BoundedNearestTwo(float max_d2) noexcept : best2(max_d2), second2(max_d2) {}
+  // Known points (indices in the searched tree) and their squared distances: upper bounds that
+  // prune the search from its first node (the last iteration's pair is usually still nearest).
+  void seed(std::uint32_t i, float d2) noexcept {
+    if (i != kNone && i != best && i != second) consider(d2, i);
+  }
+  std::size_t size() const noexcept { return best == kNone ? 0 : 1; }
+  bool full() const noexcept { return true; }  // worstDist() bounds the search throughout
+  bool addPoint(float d2, std::uint32_t i) noexcept {
+    if (i != best && i != second) consider(d2, i);  // a seeded point is met again in the tree
+    return true;
+  }
+  bool found() const noexcept { return best != kNone; }
+  float worstDist() const noexcept { return second2; }
+
+ private:
+  void consider(float d2, std::uint32_t i) noexcept {
+    if (d2 < best2) {
+      second2 = best2, second = best;
+      best2 = d2, best = i;
+    } else if (d2 < second2) {
+      second2 = d2, second = i;
+    }
+  }
+};
+
 // A cell key from integer coordinates (21 bits each).
 inline std::uint64_t cell_key(std::int64_t ix, std::int64_t iy, std::int64_t iz) noexcept {
   constexpr std::int64_t off = 1 << 20;
@@ -160,37 +194,82 @@ struct Geometry {
   bool has_normal = false;
   bool has_cov = false;
 };
+// Inverse of a symmetric positive definite 3x3 matrix by its cofactors (half the work of a
+// general inverse; the GICP weight of every pair, every iteration).
+inline Eigen::Matrix3d symmetric_inverse(const Eigen::Matrix3d& S) noexcept {
+  const double a = S(0, 0), b = S(0, 1), c = S(0, 2), d = S(1, 1), e = S(1, 2), f = S(2, 2);
+  const double A00 = d * f - e * e, A01 = c * e - b * f, A02 = b * e - c * d;
+  const double inv_det = 1.0 / (a * A00 + b * A01 + c * A02);
+  Eigen::Matrix3d W;
+  W(0, 0) = A00 * inv_det;
+  W(0, 1) = W(1, 0) = A01 * inv_det;
+  W(0, 2) = W(2, 0) = A02 * inv_det;
+  W(1, 1) = (a * f - c * c) * inv_det;
+  W(1, 2) = W(2, 1) = (b * c - a * e) * inv_det;
+  W(2, 2) = (a * d - b * b) * inv_det;
+  return W;
+}
+
 // small_gicp's plane regularisation: the covariance's eigenvalues replaced by (1e-3, 1, 1), i.e.
 // a unit disc in the fitted plane, 1e-3 thick along the normal.
 inline constexpr float kGicpPlaneEpsilon = 1e-3f;
 Geometry analyse(const Moments& m, const GeometryLimits& limits) noexcept;
 
-// All points within a radius, through a cell hash of side `radius` (27 cells per query). Fixed
-// capacity: reserve() once, then build() and query without allocating.
-class RadiusIndex {
+// Neighbourhoods of a cloud through a cell hash of side `radius`: every point within the radius
+// of p lies in the 27 cells around p's cell. The pass goes cell by cell: the 27 cells are looked
+// up once for all the points of a cell and their points copied into one contiguous block (as
+// arrays of x, y, z, so the distances vectorise), which each point then scans; a per-point
+// lookup cost more than the distances, and half-radius cells with a second ring were slower
+// (the 10th neighbour of a 0.25 m voxel cloud is often beyond half a metre). Exact. Fixed
+// capacity: reserve() once, then build() and visit without allocating (a kd-tree would).
+class NeighbourhoodIndex {
  public:
   void reserve(std::size_t capacity) {
     cells_.reserve(capacity);
     next_.resize(capacity);
+    occupied_.resize(capacity);
+    block_x_.resize(capacity);
+    block_y_.resize(capacity);
+    block_z_.resize(capacity);
+    block_d2_.resize(capacity);
   }
   bool reserved() const noexcept { return !next_.empty(); }
-  void build(const Eigen::Vector3f* pts, std::size_t n, float radius) noexcept;
-  Moments moments(const Eigen::Vector3f& p) const noexcept;
-  // The k nearest within the radius (k <= 32), as moments (the kNN normal estimate).
-  Moments knn_moments(const Eigen::Vector3f& p, int k) const noexcept;
+  // k > 0: for the k nearest within the radius (k <= 32); k == 0: for all within it.
+  void build(const Eigen::Vector3f* pts, std::size_t n, float radius, int k) noexcept;
+  // Calls f(i, moments) for every point i with wanted[i] != 0 (wanted == nullptr: all), with
+  // the moments of its neighbourhood.
+  template <class F>
+  void for_each_neighbourhood(const std::uint8_t* wanted, F&& f) const noexcept;
 
  private:
-  std::uint64_t key(const Eigen::Vector3f& p, int dx, int dy, int dz) const noexcept {
-    return cell_key(static_cast<std::int64_t>(std::floor(p.x() * inv_)) + dx,
-                    static_cast<std::int64_t>(std::floor(p.y() * inv_)) + dy,
-                    static_cast<std::int64_t>(std::floor(p.z() * inv_)) + dz);
-  }
+  std::int64_t coord(float v) const noexcept { return static_cast<std::int64_t>(std::floor(v * inv_)); }
+  // Copies the points of the 27 cells around p's cell into the block; returns their count.
+  std::size_t gather(const Eigen::Vector3f& p) const noexcept;
+  Moments knn_in_block(const Eigen::Vector3f& p, std::size_t count) const noexcept;
+  Moments radius_in_block(const Eigen::Vector3f& p, std::size_t count) const noexcept;
   CellHash cells_;
   std::vector<std::uint32_t> next_;
+  std::vector<std::uint32_t> occupied_;  // per cell in order of creation: its list's head
+  mutable std::vector<float> block_x_, block_y_, block_z_, block_d2_;
   const Eigen::Vector3f* pts_ = nullptr;
-  std::size_t n_ = 0;
+  std::size_t n_ = 0, n_cells_ = 0;
   float inv_ = 1.0f, r2_ = 1.0f;
+  int k_ = 0;
 };
+
+template <class F>
+void NeighbourhoodIndex::for_each_neighbourhood(const std::uint8_t* wanted, F&& f) const noexcept {
+  constexpr std::uint32_t kNone = 0xFFFFFFFFu;
+  for (std::size_t c = 0; c < n_cells_; ++c) {
+    const std::uint32_t head = occupied_[c];
+    bool any = wanted == nullptr;
+    for (std::uint32_t i = head; !any && i != kNone; i = next_[i]) any = wanted[i] != 0;
+    if (!any) continue;
+    const std::size_t count = gather(pts_[head]);
+    for (std::uint32_t i = head; i != kNone; i = next_[i])
+      if (!wanted || wanted[i]) f(i, k_ == 0 ? radius_in_block(pts_[i], count) : knn_in_block(pts_[i], count));
+  }
+}
 
 }  // namespace tnr::loc::detail
 

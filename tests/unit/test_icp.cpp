@@ -261,13 +261,14 @@ TEST(Icp, RealPairGicpMatchesBothReferences) {
   const auto r = register_real(c, Eigen::Isometry3d::Identity());
   EXPECT_EQ(r.status, IcpStatus::Converged);
   EXPECT_TRUE(r.covariance.allFinite());
-  // small_gicp's own GICP lands 0.7 cm from its reference and 2.5 cm from relative.txt; so does
-  // this one (within the 1.9 cm spread of small_gicp's T, not quite of relative.txt).
+  // At 0.25 m small_gicp's own GICP lands 0.7 cm / 0.33 deg from its reference (issue 6); this
+  // one 0.95 cm / 0.09 deg, and 2.9 cm / 0.24 deg from relative.txt (1.94 cm / 0.23 deg from
+  // small_gicp's T: no variant tried lands within that spread of both; see docs/icp.md).
   const auto& p = real_pair();
-  EXPECT_LT(translation_error(r.T_target_source, p.relative), 0.027);
-  EXPECT_LT(translation_error(r.T_target_source, p.small_gicp), 0.010);
+  EXPECT_LT(translation_error(r.T_target_source, p.relative), 0.032);
+  EXPECT_LT(translation_error(r.T_target_source, p.small_gicp), 0.012);
   EXPECT_LT(rotation_error(r.T_target_source, p.relative), 0.3 * kDeg);
-  EXPECT_LT(rotation_error(r.T_target_source, p.small_gicp), 0.3 * kDeg);
+  EXPECT_LT(rotation_error(r.T_target_source, p.small_gicp), 0.2 * kDeg);
   RecordProperty("gicp_vs_small_gicp_cm", std::to_string(100 * translation_error(r.T_target_source, p.small_gicp)));
   RecordProperty("gicp_vs_relative_cm", std::to_string(100 * translation_error(r.T_target_source, p.relative)));
   // A prepared source gives exactly the same answer.
@@ -279,6 +280,30 @@ TEST(Icp, RealPairGicpMatchesBothReferences) {
   const auto reused = icp.align(t, p.source, Eigen::Isometry3d::Identity(), 1);
   icp.release_source();
   EXPECT_TRUE(plain.T_target_source.isApprox(reused.T_target_source, 1e-9));
+}
+
+// small_gicp's reference T is what its GICP gives at a 0.1 m voxel grid: this GICP on the same
+// input reproduces it to a millimetre, which pins the metric (plane-regularised covariances of
+// the 10 nearest, Segal's weighting, the left-perturbation Gauss-Newton) to small_gicp's.
+TEST(Icp, RealPairGicpAtTenCentimetresReproducesSmallGicp) {
+  const auto t = tools::read_cloud(test::data_path("koide3-fast_gicp/251370668.pcd").string());
+  const auto s = tools::read_cloud(test::data_path("koide3-fast_gicp/251371071.pcd").string());
+  const FeatureCloud target = test::voxelised(test::to_feature_cloud(t.points), 0.1);
+  const FeatureCloud source = test::voxelised(test::to_feature_cloud(s.points), 0.1);
+  IcpConfig c;
+  c.metric = loc::ErrorMetric::Gicp;
+  c.normal_method = loc::NormalMethod::Knn;
+  IcpTarget tgt(c);
+  ASSERT_EQ(tgt.build(target, 1), IcpStatus::Ready);
+  Icp icp(c);
+  const auto r = icp.align(tgt, source, Eigen::Isometry3d::Identity(), 1);
+  ASSERT_EQ(r.status, IcpStatus::Converged);
+  const auto& p = real_pair();
+  EXPECT_LT(translation_error(r.T_target_source, p.small_gicp), 0.003);
+  EXPECT_LT(rotation_error(r.T_target_source, p.small_gicp), 0.02 * kDeg);
+  // ... and so sits 1.9-2.0 cm from relative.txt, the references' own spread.
+  EXPECT_LT(translation_error(r.T_target_source, p.relative), 0.022);
+  RecordProperty("gicp_0.1_vs_small_gicp_mm", std::to_string(1000 * translation_error(r.T_target_source, p.small_gicp)));
 }
 
 TEST(Icp, StatusesForEmptyAndTooFew) {

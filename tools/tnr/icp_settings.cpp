@@ -37,6 +37,11 @@ IcpSettings load_icp_settings(const std::filesystem::path& file) {
     c.translation_epsilon_m = r->real("translation_epsilon", d.translation_epsilon_m, 0.0, 1.0);
     c.rotation_epsilon_rad = r->real("rotation_epsilon", d.rotation_epsilon_rad, 0.0, 1.0);
     c.lm_lambda = r->real("lm_lambda", d.lm_lambda, 0.0, 1e3);
+    c.coarse_stride = static_cast<int>(r->integer("coarse_stride", d.coarse_stride, 1, 64));
+    c.coarse_min_points = static_cast<std::size_t>(
+        r->integer("coarse_min_points", static_cast<std::int64_t>(d.coarse_min_points), 0, 100000000));
+    c.coarse_switch_m = r->real("coarse_switch", d.coarse_switch_m, 0.0, 10.0);
+    c.coarse_switch_rad = r->real("coarse_switch_angle", d.coarse_switch_rad, 0.0, 3.2);
     r->finish();
   }
   if (auto r = root.optional_child("sampling")) {

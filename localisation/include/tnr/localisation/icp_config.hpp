@@ -50,8 +50,17 @@ struct IcpConfig {
 
   // Iterations and convergence: stop when the update is below both thresholds.
   int max_iterations = 40;
-  double translation_epsilon_m = 1e-4;
-  double rotation_epsilon_rad = 1e-4;
+  double translation_epsilon_m = 1e-3;
+  double rotation_epsilon_rad = 1e-3;
+  // Coarse to fine: while the updates are large (above coarse_switch_m or coarse_switch_rad),
+  // iterate on every coarse_stride-th sampled point only, then on all of them; convergence is
+  // only declared on all of them, so the answer is the fine one. Far starts (LOCALISES'
+  // disturbances, a poor prior) spend most iterations coarse. Off (1) for fewer than
+  // coarse_min_points sampled points, and in the seed000 preset.
+  int coarse_stride = 8;
+  std::size_t coarse_min_points = 2000;
+  double coarse_switch_m = 0.05;
+  double coarse_switch_rad = 0.01;
   // Levenberg-Marquardt damping added to the normal equations' diagonal (0 = Gauss-Newton).
   double lm_lambda = 0.0;
   // Limits that turn a run into Diverged: a final pose farther than this from the start.
