@@ -102,18 +102,7 @@ void send_to(int fd, std::uint16_t port, const std::uint8_t* data, std::size_t n
   ::sendto(fd, data, n, 0, reinterpret_cast<sockaddr*>(&to), sizeof to);
 }
 
-// Runs a shell command line (for what run_tnr cannot express, e.g. a `timeout` prefix).
-test::CommandResult run_shell(const std::string& command_line) {
-  test::TempDir tmp;
-  const std::string cmd = command_line + " >'" + (tmp / "out").string() + "' 2>'" + (tmp / "err").string() +
-                          "' </dev/null";
-  const int status = std::system(cmd.c_str());
-  test::CommandResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = test::read_text(tmp / "out");
-  r.err = test::read_text(tmp / "err");
-  return r;
-}
+using test::run_shell;
 
 std::string quoted(const std::string& s) { return "'" + s + "'"; }
 

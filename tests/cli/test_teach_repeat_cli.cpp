@@ -2,6 +2,8 @@
 // (flags, JSON fields, TRAJ.csv columns, exit codes), as a user's script would drive them.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <chrono>
 #include <nlohmann/json.hpp>
 
 #include "test_support.hpp"
@@ -73,6 +75,39 @@ TEST_F(TeachRepeatCli, PrunedMapStillLocalisesTheRepeatAtItsOffset) {
   EXPECT_LT(ej["cross_track_error_mean_m"].get<double>(), 0.05);  // the issue: within 5 cm
   EXPECT_LT(ej["cross_track_error_max_m"].get<double>(), 0.10);
   EXPECT_EQ(ej["wrong"].get<int>(), 0);
+}
+
+// Ctrl-C ends a teach the way an operator ends a live one: replayed at its recorded pace (as a
+// live pass arrives), SIGINT after 3 s of the 10 s route commits the nodes so far as a valid map;
+// a repeat stopped the same way keeps every TRAJ.csv row written.
+TEST_F(TeachRepeatCli, CtrlCCommitsTheRouteSoFar) {
+  ASSERT_EQ(teach_->exit_code, 0) << teach_->err;
+  const int full_nodes = json_of(*teach_)["nodes"].get<int>();
+  const auto start = std::chrono::steady_clock::now();
+  auto r = tnr::test::run_shell("timeout --preserve-status -s INT 3 " + tnr::test::quoted_tnr_path() + " teach --lidar pcap://" +
+                                d() + "/teach/lidar.pcap --base candump://" + d() + "/teach/base.candump --out " + d() +
+                                "/partial.tnrmap --speed 1 --json");
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_LT(took, 8.0);  // the 10 s capture was not played to its end
+  const auto t = json_of(r);
+  EXPECT_TRUE(t["stopped"].get<bool>());
+  EXPECT_GE(t["nodes"].get<int>(), 2);
+  EXPECT_LT(t["nodes"].get<int>(), full_nodes);
+  const auto i = run_tnr("inspect " + d() + "/partial.tnrmap --json");
+  ASSERT_EQ(i.exit_code, 0) << i.err;
+  EXPECT_EQ(json_of(i)["nodes"], t["nodes"]);
+
+  r = tnr::test::run_shell("timeout --preserve-status -s INT 3 " + tnr::test::quoted_tnr_path() + " repeat --map " + d() +
+                           "/dense.tnrmap --lidar pcap://" + d() + "/repeat/lidar.pcap --base candump://" + d() +
+                           "/repeat/base.candump --out " + d() + "/partial.csv --speed 1 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = json_of(r);
+  EXPECT_TRUE(j["stopped"].get<bool>());
+  EXPECT_GT(j["scans"].get<int>(), 5);
+  EXPECT_LT(j["scans"].get<int>(), 100);  // 10 Hz for 10 s
+  const std::string csv = tnr::test::read_text(dir_->path() / "partial.csv");
+  EXPECT_EQ(static_cast<int>(std::count(csv.begin(), csv.end(), '\n')), j["scans"].get<int>() + 1);  // header + a row a scan
 }
 
 TEST(TeachRepeatFar, AnOffsetFarOutsideTheToleranceIsReportedLostNeverWrong) {

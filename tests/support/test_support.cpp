@@ -61,12 +61,15 @@ void write_text(const std::filesystem::path& file, std::string_view text) {
   if (!out) throw std::runtime_error("cannot write " + file.string());
 }
 
-CommandResult run_tnr(const std::string& args) {
+std::string quoted_tnr_path() { return std::string("'") + TNR_CLI_PATH + "'"; }
+
+CommandResult run_tnr(const std::string& args) { return run_shell(quoted_tnr_path() + " " + args); }
+
+CommandResult run_shell(const std::string& command_line) {
   TempDir tmp;
   const auto out_file = tmp / "stdout";
   const auto err_file = tmp / "stderr";
-  const std::string cmd = std::string("'") + TNR_CLI_PATH + "' " + args + " >'" + out_file.string() + "' 2>'" +
-                          err_file.string() + "' </dev/null";
+  const std::string cmd = command_line + " >'" + out_file.string() + "' 2>'" + err_file.string() + "' </dev/null";
   const int status = std::system(cmd.c_str());
   CommandResult r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);

@@ -39,5 +39,9 @@ struct CommandResult {
 };
 // Runs the built `tnr` with the given arguments (a shell word list, already quoted).
 CommandResult run_tnr(const std::string& args);
+// Runs a shell command line (for what run_tnr cannot express, e.g. a `timeout` prefix).
+CommandResult run_shell(const std::string& command_line);
+// The built `tnr`, single-quoted for a shell command line.
+std::string quoted_tnr_path();
 
 }  // namespace tnr::test

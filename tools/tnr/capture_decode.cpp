@@ -5,7 +5,8 @@
 namespace tnr::tools {
 
 bool decode_capture(const std::string& uri, const LidarSettings& settings, double replay_speed,
-                    drivers::ScanSink& sink, CaptureSummary& summary, std::string& error, bool& bad_input) {
+                    drivers::ScanSink& sink, CaptureSummary& summary, std::string& error, bool& bad_input,
+                    const std::function<bool()>& stop) {
   drivers::SourceOptions options = settings.source;
   options.replay.speed = replay_speed;
   drivers::OpenResult opened = drivers::open_lidar_source(uri, options);
@@ -16,8 +17,13 @@ bool decode_capture(const std::string& uri, const LidarSettings& settings, doubl
   }
   const auto start = std::chrono::steady_clock::now();
   drivers::Hdl32eDriver driver(*opened.source, settings.decoder, settings.assembler);
-  const auto timeout = std::chrono::milliseconds(static_cast<long>(settings.silence_timeout_s * 1000.0));
+  auto timeout = std::chrono::milliseconds(static_cast<long>(settings.silence_timeout_s * 1000.0));
+  if (stop) timeout = std::min(timeout, kStopPollPeriod);
   for (;;) {
+    if (stop && stop()) {
+      summary.stopped = true;
+      break;
+    }
     const drivers::DriverStep step = driver.poll(sink, timeout);
     if (step == drivers::DriverStep::EndOfStream) break;
     if (step == drivers::DriverStep::Error) {

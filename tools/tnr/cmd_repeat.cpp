@@ -15,6 +15,7 @@
 #include "tnr/config/config_file.hpp"
 #include "tnr/lidar_settings.hpp"
 #include "tnr/map_sources.hpp"
+#include "tnr/stop_signals.hpp"
 #include "tnr/mapping/map_store.hpp"
 #include "tnr/teach_repeat_settings.hpp"
 
@@ -23,6 +24,7 @@ namespace {
 
 struct RepeatOptions {
   std::string map, lidar, base, out, config, lidar_config, base_config;
+  double speed = 0;
   bool json = false;
 };
 
@@ -48,16 +50,15 @@ void ellipsoid_from_map(const mapping::MapMetadata& meta, loc::RepeatConfig& c) 
 
 int run_repeat(const RepeatOptions& o) {
   const char* name = "repeat";
-  TeachRepeatSettings s;
-  LidarSettings lidar;
-  BaseSettings base;
+  PassSettings settings;
   try {
-    s = load_teach_repeat_settings(config_path(o.config, "teach_repeat.yaml"));
-    lidar = load_lidar_settings(config_path(o.lidar_config, "hdl32e.yaml"), default_config_dir());
-    base = load_base_settings(config_path(o.base_config, "husky_a300.yaml"));
+    settings = load_pass_settings(o.config, o.lidar_config, o.base_config);
   } catch (const config::ConfigError& e) {
     return fail(name, kExitUsage, e.what());
   }
+  TeachRepeatSettings& s = settings.teach_repeat;
+  const LidarSettings& lidar = settings.lidar;
+  const BaseSettings& base = settings.base;
   mapping::MapReader reader;
   if (const mapping::MapStatus st = reader.open(o.map); !st) return fail(name, kExitUsage, st.error);
   ellipsoid_from_map(reader.metadata(), s.repeat);
@@ -80,8 +81,14 @@ int run_repeat(const RepeatOptions& o) {
          "iterations,degeneracy,map_x,map_y,map_yaw,scan_ms,reason\n";
   double ms_sum = 0, ms_max = 0, cross_abs_sum = 0;
   std::uint64_t rows = 0;
+  // Ctrl-C / SIGTERM end the pass cleanly: TRAJ.csv keeps every row so far.
+  StopSignals signals;
+  PassOptions pass_options;
+  pass_options.odometry_capacity = s.odometry_buffer;
+  pass_options.replay_speed = o.speed;
+  pass_options.stop = [&signals] { return signals.requested(); };
   const auto wall0 = std::chrono::steady_clock::now();
-  const PassResult pass = run_pass(o.lidar, lidar, o.base, base, s.odometry_buffer,
+  const PassResult pass = run_pass(o.lidar, lidar, o.base, base, pass_options,
                                    [&](const fw::Scan& scan, const loc::OdometryTrack& odometry) {
     const auto t0 = std::chrono::steady_clock::now();
     const loc::RepeatStep r = localiser.on_scan(scan, odometry);
@@ -123,6 +130,7 @@ int run_repeat(const RepeatOptions& o) {
                         {"scan_ms_max", ms_max},
                         {"skipped", pass.scans_without_odometry},
                         {"seconds", seconds},
+                        {"stopped", pass.stopped},
                         {"warning", pass.error}};
     std::cout << j.dump(2) << '\n';
   } else {
@@ -130,6 +138,7 @@ int run_repeat(const RepeatOptions& o) {
                 static_cast<unsigned long long>(c.scans), 100 * share, static_cast<unsigned long long>(c.rejected),
                 static_cast<unsigned long long>(c.lost), static_cast<unsigned long long>(c.node_switches),
                 reader.nodes().size(), rows ? ms_sum / static_cast<double>(rows) : 0.0, ms_max, o.out.c_str());
+    if (pass.stopped) std::printf("stopped by a signal\n");
     if (!pass.error.empty()) std::printf("warning: %s\n", pass.error.c_str());
   }
   return kExitOk;
@@ -147,6 +156,8 @@ void add_repeat_command(CLI::App& root, CommandList& commands) {
   app->add_option("--config", o->config, "Teach/repeat settings (default: the shipped teach_repeat.yaml)");
   app->add_option("--lidar-config", o->lidar_config, "HDL-32E settings (default: the shipped hdl32e.yaml)");
   app->add_option("--base-config", o->base_config, "Base settings (default: the shipped husky_a300.yaml)");
+  app->add_option("--speed", o->speed, "Capture replay speed: 0 = as fast as possible, 1 = recorded pace (live sources ignore it)")
+      ->check(CLI::Range(0.0, 1000.0));
   app->add_flag("--json", o->json, "Print the summary as one JSON object");
   commands.push_back({app, [o] { return run_repeat(*o); }});
 }

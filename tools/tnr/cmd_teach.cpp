@@ -15,6 +15,7 @@
 #include "tnr/localisation/teach_mapper.hpp"
 #include "tnr/map_sources.hpp"
 #include "tnr/mapping/map_store.hpp"
+#include "tnr/stop_signals.hpp"
 #include "tnr/teach_repeat_settings.hpp"
 
 namespace tnr::tools {
@@ -22,6 +23,7 @@ namespace {
 
 struct TeachOptions {
   std::string lidar, base, out, config, lidar_config, base_config;
+  double speed = 0;
   bool json = false;
 };
 
@@ -36,16 +38,15 @@ std::string utc_now_iso8601() {
 
 int run_teach(const TeachOptions& o) {
   const char* name = "teach";
-  TeachRepeatSettings s;
-  LidarSettings lidar;
-  BaseSettings base;
+  PassSettings settings;
   try {
-    s = load_teach_repeat_settings(config_path(o.config, "teach_repeat.yaml"));
-    lidar = load_lidar_settings(config_path(o.lidar_config, "hdl32e.yaml"), default_config_dir());
-    base = load_base_settings(config_path(o.base_config, "husky_a300.yaml"));
+    settings = load_pass_settings(o.config, o.lidar_config, o.base_config);
   } catch (const config::ConfigError& e) {
     return fail(name, kExitUsage, e.what());
   }
+  const TeachRepeatSettings& s = settings.teach_repeat;
+  const LidarSettings& lidar = settings.lidar;
+  const BaseSettings& base = settings.base;
   const Eigen::Isometry3d base_from_sensor = extrinsic_transform(base.lidar_extrinsic);
 
   mapping::MapMetadata meta;
@@ -66,18 +67,25 @@ int run_teach(const TeachOptions& o) {
   loc::TeachMapper teach(s.teach, s.icp.icp, s.local_map, s.elevation, base_from_sensor, capacity);
   mapping::MapNode node;
   std::string store_error;
-  double icp_ms_sum = 0, icp_ms_max = 0;
-  std::uint64_t icp_runs = 0;
+  double scan_ms_sum = 0, scan_ms_max = 0;  // per scan after the first node (de-skew, ICP, node)
+  std::uint64_t timed_scans = 0;
+  // Ctrl-C / SIGTERM end a live teach: the nodes so far are committed like a finished pass.
+  // Blocked before run_pass starts the base thread, so the thread inherits the mask.
+  StopSignals signals;
+  PassOptions pass_options;
+  pass_options.odometry_capacity = s.odometry_buffer;
+  pass_options.replay_speed = o.speed;
+  pass_options.stop = [&signals] { return signals.requested(); };
   const auto wall0 = std::chrono::steady_clock::now();
-  const PassResult pass = run_pass(o.lidar, lidar, o.base, base, s.odometry_buffer,
+  const PassResult pass = run_pass(o.lidar, lidar, o.base, base, pass_options,
                                    [&](const fw::Scan& scan, const loc::OdometryTrack& odometry) {
     const auto t0 = std::chrono::steady_clock::now();
     const loc::TeachStep step = teach.on_scan(scan, odometry);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (step.event != loc::TeachEvent::FirstNode) {
-      icp_ms_sum += ms;
-      icp_ms_max = std::max(icp_ms_max, ms);
-      ++icp_runs;
+      scan_ms_sum += ms;
+      scan_ms_max = std::max(scan_ms_max, ms);
+      ++timed_scans;
     }
     if (!step.new_node || !store_error.empty()) return;
     const loc::TeachNode& n = teach.last_node();
@@ -113,9 +121,10 @@ int run_teach(const TeachOptions& o) {
                         {"odometry_only", c.odometry_only},
                         {"skipped", c.skipped + pass.scans_without_odometry},
                         {"odometry_samples", pass.odometry_samples},
-                        {"scan_ms_mean", icp_runs ? icp_ms_sum / static_cast<double>(icp_runs) : 0.0},
-                        {"scan_ms_max", icp_ms_max},
+                        {"scan_ms_mean", timed_scans ? scan_ms_sum / static_cast<double>(timed_scans) : 0.0},
+                        {"scan_ms_max", scan_ms_max},
                         {"seconds", seconds},
+                        {"stopped", pass.stopped},
                         {"lidar", to_json(pass.lidar)},
                         {"warning", pass.error}};
     std::cout << j.dump(2) << '\n';
@@ -124,6 +133,7 @@ int run_teach(const TeachOptions& o) {
                 static_cast<unsigned long long>(c.nodes), c.distance_m, static_cast<unsigned long long>(c.scans),
                 static_cast<unsigned long long>(c.icp_accepted), static_cast<unsigned long long>(c.odometry_only),
                 static_cast<unsigned long long>(c.skipped + pass.scans_without_odometry), seconds, o.out.c_str());
+    if (pass.stopped) std::printf("stopped by a signal: the map holds the route up to that point\n");
     if (!pass.error.empty()) std::printf("warning: %s\n", pass.error.c_str());
   }
   return kExitOk;
@@ -140,6 +150,8 @@ void add_teach_command(CLI::App& root, CommandList& commands) {
   app->add_option("--config", o->config, "Teach/repeat settings (default: the shipped teach_repeat.yaml)");
   app->add_option("--lidar-config", o->lidar_config, "HDL-32E settings (default: the shipped hdl32e.yaml)");
   app->add_option("--base-config", o->base_config, "Base settings (default: the shipped husky_a300.yaml)");
+  app->add_option("--speed", o->speed, "Capture replay speed: 0 = as fast as possible, 1 = recorded pace (live sources ignore it)")
+      ->check(CLI::Range(0.0, 1000.0));
   app->add_flag("--json", o->json, "Print the summary as one JSON object");
   commands.push_back({app, [o] { return run_teach(*o); }});
 }

@@ -1,6 +1,7 @@
 #include "tnr/map_sources.hpp"
 
 #include "tnr/base_bus.hpp"
+#include "tnr/cli_support.hpp"
 #include "tnr/odometry_feed.hpp"
 
 namespace tnr::tools {
@@ -16,6 +17,15 @@ Eigen::Isometry3d extrinsic_transform(const std::array<double, 6>& p) {
                    .toRotationMatrix();
   T.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
   return T;
+}
+
+PassSettings load_pass_settings(const std::string& teach_repeat_config, const std::string& lidar_config,
+                                const std::string& base_config) {
+  PassSettings s;
+  s.teach_repeat = load_teach_repeat_settings(config_path(teach_repeat_config, "teach_repeat.yaml"));
+  s.lidar = load_lidar_settings(config_path(lidar_config, "hdl32e.yaml"), default_config_dir());
+  s.base = load_base_settings(config_path(base_config, "husky_a300.yaml"));
+  return s;
 }
 
 namespace {
@@ -46,10 +56,11 @@ class PassSink final : public drivers::ScanSink {
 }  // namespace
 
 PassResult run_pass(const std::string& lidar_uri, const LidarSettings& lidar, const std::string& base_uri,
-                    const BaseSettings& base, std::size_t odometry_capacity,
+                    const BaseSettings& base, const PassOptions& options,
                     const std::function<void(const fw::Scan&, const loc::OdometryTrack&)>& on_scan) {
   PassResult r;
-  drivers::CanOpenResult bus = open_base_bus(base_uri, base, 0.0);
+  const std::size_t odometry_capacity = options.odometry_capacity;
+  drivers::CanOpenResult bus = open_base_bus(base_uri, base, options.replay_speed);
   if (!bus.bus) {
     r.error = bus.error;
     r.bad_input = true;
@@ -61,8 +72,9 @@ PassResult run_pass(const std::string& lidar_uri, const LidarSettings& lidar, co
   PassSink sink(feed, odometry_capacity, live, on_scan);
   std::string error;
   bool bad = false;
-  const bool ok = decode_capture(lidar_uri, lidar, 0.0, sink, r.lidar, error, bad);
+  const bool ok = decode_capture(lidar_uri, lidar, options.replay_speed, sink, r.lidar, error, bad, options.stop);
   feed.stop();
+  r.stopped = r.lidar.stopped;
   if (!ok) {
     r.error = error;
     r.bad_input = bad;

@@ -12,6 +12,7 @@
 #include "tnr/localisation/odometry_track.hpp"
 #include "tnr/localisation/repeat_localiser.hpp"
 #include "tnr/mapping/map_store.hpp"
+#include "tnr/teach_repeat_settings.hpp"
 
 namespace tnr::tools {
 
@@ -24,13 +25,33 @@ struct PassResult {
   std::uint32_t base_faults = 0;
   std::string error;  // why the pass could not run (bad source), or empty
   bool bad_input = false;
-  bool stopped = false;  // Ctrl-C / SIGTERM
+  bool stopped = false;  // `stop` ended it (Ctrl-C / SIGTERM in teach and repeat)
+};
+
+// The three files a pass reads (teach_repeat.yaml naming icp.yaml and elevation.yaml, the
+// HDL-32E's, the base's); empty paths take the shipped ones. Throws config::ConfigError naming
+// the file and key.
+struct PassSettings {
+  TeachRepeatSettings teach_repeat;
+  LidarSettings lidar;
+  BaseSettings base;
+};
+PassSettings load_pass_settings(const std::string& teach_repeat_config, const std::string& lidar_config,
+                                const std::string& base_config);
+
+struct PassOptions {
+  std::size_t odometry_capacity = 4096;
+  // Captures: 0 = as fast as they can be read, 1 = at their recorded pace (a replay that behaves
+  // like the live robot, e.g. to test Ctrl-C). Live sources ignore it.
+  double replay_speed = 0.0;
+  // Polled between scans and while a live source is silent: true ends the pass cleanly.
+  std::function<bool()> stop;
 };
 
 // Runs the pass: `on_scan(scan, odometry)` for each assembled scan, after the base has reported
 // past its end (scans the odometry never covers are counted and skipped).
 PassResult run_pass(const std::string& lidar_uri, const LidarSettings& lidar, const std::string& base_uri,
-                    const BaseSettings& base, std::size_t odometry_capacity,
+                    const BaseSettings& base, const PassOptions& options,
                     const std::function<void(const fw::Scan&, const loc::OdometryTrack&)>& on_scan);
 
 // The sensor's pose on the base as a transform (x y z roll pitch yaw).
