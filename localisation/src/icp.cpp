@@ -155,9 +155,27 @@ Moments NeighbourhoodIndex::knn_in_block(const Eigen::Vector3f& p, std::size_t c
     const float dx = block_x_[j] - px, dy = block_y_[j] - py, dz = block_z_[j] - pz;
     d2s[j] = dx * dx + dy * dy + dz * dz;
   }
+  // The candidates within half the radius, or within the radius when fewer than k are that close
+  // (then the k nearest are among them either way); a branch-free pass, so that the insertion
+  // below sees a few dozen candidates instead of hundreds.
+  std::uint32_t* idx = block_idx_.data();
+  std::size_t n = 0;
+  const float half2 = 0.25f * r2_;
+  for (std::size_t j = 0; j < count; ++j) {
+    idx[n] = static_cast<std::uint32_t>(j);
+    n += d2s[j] <= half2 ? 1 : 0;
+  }
+  if (n < kk) {
+    n = 0;
+    for (std::size_t j = 0; j < count; ++j) {
+      idx[n] = static_cast<std::uint32_t>(j);
+      n += d2s[j] <= r2_ ? 1 : 0;
+    }
+  }
   std::size_t got = 0;
   float worst = r2_;  // a candidate must beat this: the radius, then the k-th so far
-  for (std::size_t j = 0; j < count; ++j) {
+  for (std::size_t c = 0; c < n; ++c) {
+    const std::uint32_t j = idx[c];
     const float d2 = d2s[j];
     if (d2 > worst) continue;
     std::size_t pos = got < kk ? got++ : kk - 1;  // insertion into a small sorted array
@@ -167,7 +185,7 @@ Moments NeighbourhoodIndex::knn_in_block(const Eigen::Vector3f& p, std::size_t c
       --pos;
     }
     nd[pos] = d2;
-    nb[pos] = static_cast<std::uint32_t>(j);
+    nb[pos] = j;
     if (got == kk) worst = std::min(worst, nd[kk - 1]);
   }
   Moments m;

@@ -232,6 +232,7 @@ class NeighbourhoodIndex {
     block_y_.resize(capacity);
     block_z_.resize(capacity);
     block_d2_.resize(capacity);
+    block_idx_.resize(capacity);
   }
   bool reserved() const noexcept { return !next_.empty(); }
   // k > 0: for the k nearest within the radius (k <= 32); k == 0: for all within it.
@@ -251,6 +252,7 @@ class NeighbourhoodIndex {
   std::vector<std::uint32_t> next_;
   std::vector<std::uint32_t> occupied_;  // per cell in order of creation: its list's head
   mutable std::vector<float> block_x_, block_y_, block_z_, block_d2_;
+  mutable std::vector<std::uint32_t> block_idx_;
   const Eigen::Vector3f* pts_ = nullptr;
   std::size_t n_ = 0, n_cells_ = 0;
   float inv_ = 1.0f, r2_ = 1.0f;

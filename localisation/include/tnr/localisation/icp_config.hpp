@@ -59,8 +59,8 @@ struct IcpConfig {
   // coarse_min_points sampled points, and in the seed000 preset.
   int coarse_stride = 8;
   std::size_t coarse_min_points = 2000;
-  double coarse_switch_m = 0.05;
-  double coarse_switch_rad = 0.01;
+  double coarse_switch_m = 0.01;
+  double coarse_switch_rad = 0.002;
   // Levenberg-Marquardt damping added to the normal equations' diagonal (0 = Gauss-Newton).
   double lm_lambda = 0.0;
   // Limits that turn a run into Diverged: a final pose farther than this from the start.
