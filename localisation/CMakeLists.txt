@@ -16,6 +16,7 @@ add_library(tnr_teach_repeat STATIC
   src/prior_fusion.cpp
   src/taught_path.cpp
   src/repeat_localiser.cpp
+  src/node_prefetcher.cpp
   src/prune.cpp
   src/localisability_graph.cpp
   src/fewest_nodes_path.cpp
@@ -25,7 +26,7 @@ add_library(tnr_teach_repeat STATIC
 )
 target_include_directories(tnr_teach_repeat PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tnr_teach_repeat PUBLIC tnr_icp tnr_elevation tnr_topomap tnr::firmware_iface
-  PRIVATE Boost::headers TBB::tbb)
+  PRIVATE Boost::headers TBB::tbb Threads::Threads)
 
 add_library(tnr_localisation INTERFACE)
 add_library(tnr::localisation ALIAS tnr_localisation)

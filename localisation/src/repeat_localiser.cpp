@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "tnr/localisation/deskew.hpp"
+#include "tnr/localisation/node_prefetcher.hpp"
 #include "tnr/localisation/teach_mapper.hpp"
 
 namespace tnr::loc {
@@ -26,6 +27,7 @@ RepeatLocaliser::RepeatLocaliser(const RepeatConfig& config, const IcpConfig& ic
       builder_(local_map, elevation, scan_capacity),
       target_(icp),
       icp_(icp),
+      icp_config_(icp),
       deskewed_(scan_capacity),
       node_cloud_(icp.max_target_points),
       seed_(icp.seed) {}
@@ -35,27 +37,31 @@ bool RepeatLocaliser::start(std::string& error) {
     error = "the map has no nodes";
     return false;
   }
-  if (!switch_to(0)) {
+  if (!load_first()) {
     error = load_error_;
     return false;
   }
+  prefetcher_ = std::make_unique<NodePrefetcher>(icp_config_, map_);
+  if (map_.node_count() > 1) prefetcher_->request(1);
   started_ = true;
   return true;
 }
 
-bool RepeatLocaliser::switch_to(std::size_t index) noexcept {
+RepeatLocaliser::~RepeatLocaliser() = default;
+
+bool RepeatLocaliser::load_first() noexcept {
   load_error_.clear();
-  if (!map_.load(index, node_cloud_, load_error_)) {
+  if (!map_.load(0, node_cloud_, load_error_)) {
     ++counters_.load_failures;
     return false;
   }
-  const IcpStatus st = target_.build(node_cloud_, map_.node_id(index) + 1);
+  const IcpStatus st = target_.build(node_cloud_, map_.node_id(0) + 1);
   if (st != IcpStatus::Ready && st != IcpStatus::Truncated) {
     load_error_ = "node local map unusable for ICP";
     ++counters_.load_failures;
     return false;
   }
-  node_ = index;
+  node_ = 0;
   return true;
 }
 
@@ -153,7 +159,18 @@ RepeatStep RepeatLocaliser::on_scan(const fw::Scan& scan, const OdometryTrack& o
     const Eigen::Vector2d d = (b - a).head<2>();
     if (d.squaredNorm() < 1e-9 || (here - b).head<2>().dot(d) < 0) break;
     const Eigen::Isometry3d T_map_node_old = map_.node_pose(node_);
-    if (!switch_to(node_ + 1)) break;
+    std::string_view error;
+    const PrefetchStatus ps = prefetcher_->take(node_ + 1, target_, config_.wait_for_next_node, error);
+    if (ps == PrefetchStatus::Pending) {
+      ++counters_.switches_deferred;
+      break;
+    }
+    if (ps == PrefetchStatus::Failed) {
+      ++counters_.load_failures;  // stays on the current node; lost once it no longer matches
+      break;
+    }
+    node_ = node_ + 1;
+    if (node_ + 1 < map_.node_count()) prefetcher_->request(node_ + 1);
     ++counters_.node_switches;
     step.switched_node = true;
     T_node_last_ = map_.node_pose(node_).inverse() * (T_map_node_old * T_node_last_);

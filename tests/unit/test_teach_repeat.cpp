@@ -103,27 +103,29 @@ TEST_F(TeachRepeat, TeachMakesNodesAtTheConfiguredSpacingWithoutAllocatingPerSca
   EXPECT_NEAR(chain, driven, 0.10 * driven);
 }
 
+// Node switches included: the next node is loaded and its target built on the prefetcher's
+// thread, so the perception thread never allocates, not even on a switch.
 TEST_F(TeachRepeat, RepeatLocalisesAtTheOffsetSwitchesNodesAndDoesNotAllocatePerScan) {
   MemoryMap map = teach_map();
   std::vector<Eigen::Vector2d> path;
   for (const auto& p : map.poses) path.push_back(p.translation().head<2>());
   const auto& s = *settings_;
-  loc::RepeatLocaliser rep(s.repeat, s.icp.icp, s.local_map, s.elevation, base_from_sensor(), 140000, map,
+  loc::RepeatConfig rc = s.repeat;
+  rc.wait_for_next_node = true;  // a replay: deterministic switches
+  loc::RepeatLocaliser rep(rc, s.icp.icp, s.local_map, s.elevation, base_from_sensor(), 140000, map,
                            loc::TaughtPath(path));
   std::string error;
   ASSERT_TRUE(rep.start(error)) << error;
   loc::OdometryTrack track(s.odometry_buffer);
-  std::size_t next = 0, localised = 0, steady = 0;
+  std::size_t next = 0, localised = 0, switches = 0;
   std::uint64_t allocations = 0;
   double cross_sum = 0;
   for (const auto& scan : repeat_->scans) {
     feed(*repeat_, next, scan->info().end_time_s, track);
-    test::AllocationCounter counter;
+    test::ThreadAllocationCounter counter;
     const loc::RepeatStep step = rep.on_scan(*scan, track);
-    if (!step.switched_node) {
-      allocations += counter.count();
-      ++steady;
-    }
+    allocations += counter.count();
+    if (step.switched_node) ++switches;
     if (step.localised) {
       ++localised;
       cross_sum += step.track.cross_track;
@@ -133,8 +135,9 @@ TEST_F(TeachRepeat, RepeatLocalisesAtTheOffsetSwitchesNodesAndDoesNotAllocatePer
   EXPECT_GE(localised, n - 2) << "of " << n;
   EXPECT_NEAR(cross_sum / static_cast<double>(localised), 0.4, 0.05);  // the driven offset
   EXPECT_GT(rep.counters().node_switches, map.poses.size() / 2);
-  EXPECT_GT(steady, n / 2);
-  EXPECT_EQ(allocations, 0u) << "over " << steady << " scans without a node switch";
+  EXPECT_EQ(rep.counters().switches_deferred, 0u);  // waited for, as asked
+  EXPECT_GT(switches, 5u);
+  EXPECT_EQ(allocations, 0u) << "over " << n << " scans, " << switches << " of them switching nodes";
 }
 
 TEST_F(TeachRepeat, AStartOutsideTheAcquisitionEllipsoidIsLostNotBelieved) {

@@ -50,6 +50,9 @@ void ellipsoid_from_map(const mapping::MapMetadata& meta, loc::RepeatConfig& c) 
 
 int run_repeat(const RepeatOptions& o) {
   const char* name = "repeat";
+  // Ctrl-C / SIGTERM: blocked before any thread exists (the node prefetcher, the base reader), so
+  // every thread inherits the mask and the request is polled, never delivered as a kill.
+  StopSignals signals;
   PassSettings settings;
   try {
     settings = load_pass_settings(o.config, o.lidar_config, o.base_config);
@@ -62,6 +65,8 @@ int run_repeat(const RepeatOptions& o) {
   mapping::MapReader reader;
   if (const mapping::MapStatus st = reader.open(o.map); !st) return fail(name, kExitUsage, st.error);
   ellipsoid_from_map(reader.metadata(), s.repeat);
+  // A replay waits for the prefetched next node (deterministic); live, a switch is deferred.
+  s.repeat.wait_for_next_node = is_capture_uri(o.lidar) && is_capture_uri(o.base);
   // The sensor rides where it rode when the map was taught.
   Eigen::Isometry3d base_from_sensor;
   base_from_sensor.matrix() = reader.metadata().extrinsic;
@@ -82,7 +87,6 @@ int run_repeat(const RepeatOptions& o) {
   double ms_sum = 0, ms_max = 0, cross_abs_sum = 0;
   std::uint64_t rows = 0;
   // Ctrl-C / SIGTERM end the pass cleanly: TRAJ.csv keeps every row so far.
-  StopSignals signals;
   PassOptions pass_options;
   pass_options.odometry_capacity = s.odometry_buffer;
   pass_options.replay_speed = o.speed;
@@ -124,6 +128,7 @@ int run_repeat(const RepeatOptions& o) {
                         {"lost", c.lost},
                         {"localised_fraction", share},
                         {"node_switches", c.node_switches},
+                        {"switches_deferred", c.switches_deferred},
                         {"nodes", reader.nodes().size()},
                         {"mean_abs_cross_track_m", c.localised ? cross_abs_sum / static_cast<double>(c.localised) : 0.0},
                         {"scan_ms_mean", rows ? ms_sum / static_cast<double>(rows) : 0.0},

@@ -38,6 +38,9 @@ std::string utc_now_iso8601() {
 
 int run_teach(const TeachOptions& o) {
   const char* name = "teach";
+  // Ctrl-C / SIGTERM: blocked before any thread exists (the node prefetcher, the base reader), so
+  // every thread inherits the mask and the request is polled, never delivered as a kill.
+  StopSignals signals;
   PassSettings settings;
   try {
     settings = load_pass_settings(o.config, o.lidar_config, o.base_config);
@@ -70,8 +73,6 @@ int run_teach(const TeachOptions& o) {
   double scan_ms_sum = 0, scan_ms_max = 0;  // per scan after the first node (de-skew, ICP, node)
   std::uint64_t timed_scans = 0;
   // Ctrl-C / SIGTERM end a live teach: the nodes so far are committed like a finished pass.
-  // Blocked before run_pass starts the base thread, so the thread inherits the mask.
-  StopSignals signals;
   PassOptions pass_options;
   pass_options.odometry_capacity = s.odometry_buffer;
   pass_options.replay_speed = o.speed;

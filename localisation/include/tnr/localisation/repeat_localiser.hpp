@@ -11,6 +11,7 @@
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string_view>
 #include <vector>
 
@@ -22,6 +23,8 @@
 
 namespace tnr::loc {
 
+class NodePrefetcher;
+
 struct RepeatConfig {
   double min_inlier_ratio = 0.8;
   double max_residual_m = 0.25;
@@ -31,6 +34,10 @@ struct RepeatConfig {
   double acquire_x_m = 1.5, acquire_y_m = 0.75, acquire_theta_rad = 0.18;
   double lost_after_s = 0.5;        // rejected this long: lost
   int reacquire_scans = 3;          // accepted scans in a row to leave the lost state
+  // The next node is prepared on a background thread (NodePrefetcher). Live, a switch whose
+  // node is not ready yet is deferred to a later scan (the current node is still behind the
+  // robot); a replay waits for it, so that a replay is deterministic.
+  bool wait_for_next_node = false;
 };
 
 enum class RepeatState : std::uint8_t {
@@ -67,6 +74,7 @@ struct RepeatStep {
 
 struct RepeatCounters {
   std::uint64_t scans = 0, localised = 0, rejected = 0, lost = 0, node_switches = 0, load_failures = 0;
+  std::uint64_t switches_deferred = 0;  // scans on which the next node was not ready yet
 };
 
 class RepeatLocaliser {
@@ -75,13 +83,15 @@ class RepeatLocaliser {
                   const mapping::ElevationMapConfig& elevation, const Eigen::Isometry3d& base_from_sensor,
                   std::size_t scan_capacity, LocalMapSource& map, TaughtPath path);
 
-  // Loads the first node; false (and error) when the map cannot be used.
+  // Loads the first node (on the calling thread) and starts preparing the next one; false (and
+  // error) when the map cannot be used. From here on only the prefetcher's thread reads the map.
   bool start(std::string& error);
   RepeatStep on_scan(const fw::Scan& scan, const OdometryTrack& odometry) noexcept;
+  ~RepeatLocaliser();
   const RepeatCounters& counters() const noexcept { return counters_; }
 
  private:
-  bool switch_to(std::size_t index) noexcept;
+  bool load_first() noexcept;
   bool within_acquire(const Eigen::Isometry3d& jump) const noexcept;
 
   RepeatConfig config_;
@@ -91,6 +101,8 @@ class RepeatLocaliser {
   LocalMapBuilder builder_;
   IcpTarget target_;
   Icp icp_;
+  IcpConfig icp_config_;
+  std::unique_ptr<NodePrefetcher> prefetcher_;
   std::vector<Eigen::Vector3f> deskewed_;
   mapping::FeatureCloud node_cloud_;
   std::string load_error_;
