@@ -18,6 +18,10 @@ std::size_t LocalisabilityGraph::icp_calls() const noexcept {
   return n;
 }
 
+std::size_t LocalisabilityGraph::pairs_run() const noexcept {
+  return static_cast<std::size_t>(std::count_if(tested.begin(), tested.end(), [](const TestedPair& p) { return !p.inferred; }));
+}
+
 std::vector<std::pair<std::size_t, std::size_t>> LocalisabilityGraph::edges() const {
   std::vector<std::pair<std::size_t, std::size_t>> out;
   // Consecutive links first, then the tested successes beyond them; `tested` is sorted, so the
@@ -46,22 +50,60 @@ LocalisabilityGraph build_localisability_graph(std::size_t nodes, const PairTest
     auto& out = per_reference[k];
     const std::size_t last = options.max_reach > 0 ? std::min(nodes - 1, k + options.max_reach) : nodes - 1;
     bool referenced = false;
-    for (std::size_t l = k + 1; l <= last; ++l) {
+    // Runs LOCALISES(k, l); false when the build was cancelled.
+    const auto run = [&](std::size_t l, PairVerdict& v) {
       if (options.stop.stop_requested()) {
         cancelled = true;
-        return;
+        return false;
       }
       if (!referenced) {  // built lazily: a cancelled run builds nothing more
         tester.set_reference(k);
         referenced = true;
       }
-      const PairVerdict v = tester.test(l);
+      v = tester.test(l);
       out.push_back({k, l, v});
-      if (!v.localises) break;  // the early stop: later l are not tried for this k
+      return true;
+    };
+    PairVerdict v;
+    if (options.reach_search == ReachSearch::Linear) {
+      for (std::size_t l = k + 1; l <= last; ++l) {
+        if (!run(l, v)) return;
+        if (!v.localises) break;  // the early stop: later l are not tried for this k
+      }
+    } else {
+      // Gallop to the first failure, then bisect: `good` localises (k itself trivially),
+      // `bad` does not (or lies past the last node).
+      std::size_t good = k, bad = last + 1;
+      for (std::size_t step = 1; good < last;) {
+        const std::size_t l = std::min(k + step, last);
+        if (!run(l, v)) return;
+        if (!v.localises) {
+          bad = l;
+          break;
+        }
+        good = l;
+        step *= 2;
+      }
+      while (bad <= last && bad - good > 1) {
+        const std::size_t mid = good + (bad - good) / 2;
+        if (!run(mid, v)) return;
+        (v.localises ? good : bad) = mid;
+      }
+      // The pairs in (k, good] not run are inferred successes; sorted by l like a linear search.
+      std::vector<bool> have(good - k + 1, false);
+      for (const auto& p : out)
+        if (p.l <= good) have[p.l - k] = true;
+      for (std::size_t l = k + 1; l <= good; ++l)
+        if (!have[l - k]) {
+          PairVerdict inferred;
+          inferred.localises = true;
+          out.push_back({k, l, inferred, true});
+        }
+      std::sort(out.begin(), out.end(), [](const TestedPair& a, const TestedPair& b) { return a.l < b.l; });
     }
     std::lock_guard lock(progress_mutex);
     ++progress.references_done;
-    progress.pairs_tested += out.size();
+    for (const auto& p : out) progress.pairs_tested += p.inferred ? 0 : 1;
     for (const auto& p : out) progress.icp_calls += static_cast<std::size_t>(p.verdict.icp_calls);
     if (options.progress) options.progress(progress);
   };

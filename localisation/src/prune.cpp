@@ -67,6 +67,7 @@ PruneResult prune(std::span<const RelativeEdge> dense, const CloudSource& clouds
   GraphBuildOptions options;
   options.threads = config.threads;
   options.max_reach = config.max_reach;
+  options.reach_search = config.reach_search;
   options.progress = progress;
   options.stop = std::move(stop);
   const std::size_t nodes = dense.size() + 1;

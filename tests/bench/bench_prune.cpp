@@ -69,11 +69,13 @@ void BM_LocalisesPair(benchmark::State& state) {
 BENCHMARK(BM_LocalisesPair)->ArgsProduct({{0, 1, 2}, {1, 5}})->Unit(benchmark::kMillisecond)->Iterations(3);
 
 // The whole pipeline on N consecutive nodes, 2 threads, the seed's 25 samples.
-void run_prune(benchmark::State& state, const std::string& world, std::size_t nodes) {
+void run_prune(benchmark::State& state, const std::string& world, std::size_t nodes,
+               loc::ReachSearch search = loc::ReachSearch::Linear) {
   const auto& m = sim_map(world, nodes);
   loc::PruneConfig c;
   c.icp = shipped_icp();
   c.threads = 2;
+  c.reach_search = search;
   loc::PruneResult r;
   for (auto _ : state) r = loc::prune(m.edges, source(m), c);
   state.counters["nodes"] = static_cast<double>(nodes);
@@ -81,14 +83,18 @@ void run_prune(benchmark::State& state, const std::string& world, std::size_t no
   state.counters["icp_calls"] = static_cast<double>(r.graph.icp_calls());
   state.counters["s_per_node"] = r.seconds / static_cast<double>(nodes);
   state.counters["s_extrapolated_300"] = r.seconds / static_cast<double>(nodes) * 300.0;
-  state.SetLabel(world);
+  state.counters["pairs_run"] = static_cast<double>(r.graph.pairs_run());
+  state.SetLabel(world + (search == loc::ReachSearch::Gallop ? " gallop" : " linear"));
 }
 void BM_PruneSlice(benchmark::State& state) {
   run_prune(state, kWorlds[state.range(0)], static_cast<std::size_t>(state.range(1)));
 }
 BENCHMARK(BM_PruneSlice)->ArgsProduct({{0, 1, 2}, {60}})->Unit(benchmark::kSecond)->Iterations(1);
-void BM_Prune300(benchmark::State& state) { run_prune(state, kWorlds[state.range(0)], 300); }
-BENCHMARK(BM_Prune300)->DenseRange(0, 2)->Unit(benchmark::kSecond)->Iterations(1);
+// Args: world, reach search (0 linear: the seed's, 1 gallop).
+void BM_Prune300(benchmark::State& state) {
+  run_prune(state, kWorlds[state.range(0)], 300, state.range(1) ? loc::ReachSearch::Gallop : loc::ReachSearch::Linear);
+}
+BENCHMARK(BM_Prune300)->ArgsProduct({{0, 1, 2}, {0, 1}})->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
 

@@ -49,6 +49,7 @@ void BM_TeachScan(benchmark::State& state) {
   Fixture& f = fixture();
   const auto& s = f.settings;
   std::uint64_t allocations = 0, scans = 0;
+  double cpu_ms = 0;  // this thread's CPU over on_scan only
   for (auto _ : state) {
     state.PauseTiming();
     loc::TeachMapper teach(s.teach, s.icp.icp, s.local_map, s.elevation, test::sim_base_from_sensor(), 140000);
@@ -57,14 +58,16 @@ void BM_TeachScan(benchmark::State& state) {
     state.ResumeTiming();
     for (const auto& scan : f.teach.scans) {
       test::feed_truth(f.teach, next, scan->info().end_time_s, track);
-      test::AllocationCounter counter;
+      test::ThreadAllocationCounter counter;
+      const double t0 = thread_cpu_ms();
       const loc::TeachStep step = teach.on_scan(*scan, track);
+      cpu_ms += thread_cpu_ms() - t0;
       if (!step.new_node) allocations += counter.count();
       ++scans;
     }
   }
   state.counters["scans"] = static_cast<double>(scans);
-  state.counters["s_per_scan"] = benchmark::Counter(static_cast<double>(scans), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ms_per_scan"] = static_cast<double>(cpu_ms) / static_cast<double>(std::max<std::uint64_t>(scans, 1));
   state.counters["allocs_per_tracked_scan"] = static_cast<double>(allocations) / static_cast<double>(std::max<std::uint64_t>(scans, 1));
 }
 BENCHMARK(BM_TeachScan)->Unit(benchmark::kMillisecond)->Iterations(2)->MeasureProcessCPUTime();
@@ -83,12 +86,14 @@ void BM_RepeatScan(benchmark::State& state) {
       if (teach.on_scan(*scan, track).new_node) map.add(teach.last_node());
     }
   }
-  std::uint64_t allocations = 0, steady = 0, scans = 0, localised = 0;
+  std::uint64_t allocations = 0, switches = 0, scans = 0, localised = 0;
   std::vector<double> ms;
   ms.reserve(f.repeat.scans.size() * 4);
   for (auto _ : state) {
     state.PauseTiming();
-    loc::RepeatLocaliser rep(s.repeat, s.icp.icp, s.local_map, s.elevation, test::sim_base_from_sensor(), 140000, map,
+    loc::RepeatConfig rc = s.repeat;
+    rc.wait_for_next_node = true;  // a replay, as tnr repeat on captures
+    loc::RepeatLocaliser rep(rc, s.icp.icp, s.local_map, s.elevation, test::sim_base_from_sensor(), 140000, map,
                              loc::TaughtPath(map.path()));
     std::string error;
     rep.start(error);
@@ -97,14 +102,13 @@ void BM_RepeatScan(benchmark::State& state) {
     state.ResumeTiming();
     for (const auto& scan : f.repeat.scans) {
       test::feed_truth(f.repeat, next, scan->info().end_time_s, track);
-      test::AllocationCounter counter;
+      // This thread only: the next node is loaded on the prefetcher's thread meanwhile.
+      test::ThreadAllocationCounter counter;
       const double t0 = thread_cpu_ms();
       const loc::RepeatStep step = rep.on_scan(*scan, track);
       const double dt = thread_cpu_ms() - t0;
-      if (!step.switched_node) {
-        allocations += counter.count();
-        ++steady;
-      }
+      allocations += counter.count();
+      switches += step.switched_node ? 1 : 0;
       ms.push_back(dt);
       localised += step.localised;
       ++scans;
@@ -118,7 +122,8 @@ void BM_RepeatScan(benchmark::State& state) {
   }();
   state.counters["cpu_ms_p99"] = ms.empty() ? 0.0 : ms[std::min(ms.size() - 1, ms.size() * 99 / 100)];
   state.counters["localised_share"] = static_cast<double>(localised) / static_cast<double>(std::max<std::uint64_t>(scans, 1));
-  state.counters["allocs_per_steady_scan"] = static_cast<double>(allocations) / static_cast<double>(std::max<std::uint64_t>(steady, 1));
+  state.counters["allocs_per_scan"] = static_cast<double>(allocations) / static_cast<double>(std::max<std::uint64_t>(scans, 1));
+  state.counters["node_switches"] = static_cast<double>(switches);
 }
 BENCHMARK(BM_RepeatScan)->Unit(benchmark::kMillisecond)->Iterations(2)->MeasureProcessCPUTime();
 

@@ -52,10 +52,12 @@ class FakeTester final : public PairTester {
   std::size_t k_ = 0;
 };
 
-LocalisabilityGraph build(FakeLocalisability& f, std::size_t nodes, int threads = 1, std::size_t max_reach = 0) {
+LocalisabilityGraph build(FakeLocalisability& f, std::size_t nodes, int threads = 1, std::size_t max_reach = 0,
+                          ReachSearch search = ReachSearch::Linear) {
   GraphBuildOptions o;
   o.threads = threads;
   o.max_reach = max_reach;
+  o.reach_search = search;
   return build_localisability_graph(nodes, [&] { return std::make_unique<FakeTester>(f); }, o);
 }
 
@@ -65,6 +67,47 @@ TEST(LocalisabilityGraph, DijkstraKeepsTheFewestNodes) {
   f.ok = {{0, 1}, {0, 2}, {1, 2}, {2, 3}, {2, 4}, {2, 5}, {3, 4}, {4, 5}};
   const auto g = build(f, 6);
   EXPECT_EQ(fewest_nodes_path(g), (std::vector<std::size_t>{0, 2, 5}));
+}
+
+// Gallop on a monotone localisability (node k localises up to k + reach(k)): the same edges and
+// path as the seed's linear search, from O(log reach) pairs per reference.
+TEST(LocalisabilityGraph, GallopGivesTheLinearGraphFromFewerPairsWhenMonotone) {
+  const std::size_t nodes = 120;
+  FakeLocalisability lin, gal;
+  for (std::size_t k = 0; k < nodes; ++k) {
+    const std::size_t reach = 10 + (k * 7) % 31;  // 10 .. 40 nodes ahead, uneven (open ground)
+    for (std::size_t l = k + 1; l <= std::min(nodes - 1, k + reach); ++l) lin.ok.insert({k, l});
+  }
+  gal.ok = lin.ok;
+  const auto a = build(lin, nodes);
+  const auto b = build(gal, nodes, 2, 0, ReachSearch::Gallop);
+  EXPECT_EQ(a.edges(), b.edges());
+  EXPECT_EQ(fewest_nodes_path(a), fewest_nodes_path(b));
+  EXPECT_EQ(a.pairs_run(), lin.calls.size());
+  EXPECT_EQ(b.pairs_run(), gal.calls.size());
+  EXPECT_LT(gal.calls.size() * 2, lin.calls.size());
+  // Every untested edge is marked inferred and never counted as an ICP.
+  std::size_t inferred = 0;
+  for (const auto& p : b.tested) {
+    if (!p.inferred) continue;
+    ++inferred;
+    EXPECT_TRUE(p.verdict.localises);
+    EXPECT_EQ(p.verdict.icp_calls, 0);
+  }
+  EXPECT_EQ(inferred, b.tested.size() - b.pairs_run());
+  EXPECT_GT(inferred, 0u);
+}
+
+// Where the assumption fails (an isolated failure inside the reach), gallop may jump over it:
+// the documented difference from the seed's search.
+TEST(LocalisabilityGraph, GallopCanStepOverAnIsolatedFailure) {
+  FakeLocalisability lin, gal;
+  lin.ok = {{0, 1}, {0, 2}, {0, 4}, {1, 2}, {2, 3}, {2, 4}, {3, 4}};  // (0, 3) fails, (0, 4) holds
+  gal.ok = lin.ok;
+  const auto a = build(lin, 5);
+  const auto b = build(gal, 5, 1, 0, ReachSearch::Gallop);
+  EXPECT_EQ(fewest_nodes_path(a), (std::vector<std::size_t>{0, 2, 4}));
+  EXPECT_EQ(fewest_nodes_path(b), (std::vector<std::size_t>{0, 4}));  // probes 1, 2, 4: never 3
 }
 
 TEST(LocalisabilityGraph, EarlyStopSkipsEveryLaterPairOfAReference) {
@@ -313,31 +356,28 @@ TEST(PruneSim, DeterministicAndThreadCountIndependent) {
   EXPECT_EQ(r1.edges.size(), r1.kept.size() - 1);
 }
 
-// Seed 000 Table I: a straight hallway prunes harder than the forest. The same number of
-// nodes (same 0.2 m spacing) on both, at the shipped ICP input resolution (0.25 m voxels; on
-// the coarse 0.5 m scans of the other tests the corridor's ICP turns degenerate and the
-// ordering inverts, see docs/prune.md). Fewer samples than the seed's 25 only make the verdicts
-// more lenient alike in both worlds. Disabled by default: the forest's dense clouds make it
-// ~150 s on the 2-vCPU VM; run it with --gtest_also_run_disabled_tests.
-TEST(PruneSim, DISABLED_HallwayKeepsAFractionBelowTheForest) {
+// Seed 000 Table I: a straight hallway prunes harder than the forest (45.3 % vs 60.9 %). The
+// same number of nodes (same 0.2 m spacing) on both, the seed's 25 samples, the shipped ICP
+// input resolution (0.25 m voxels; on the coarse 0.5 m scans of the other tests the corridor's
+// ICP turns degenerate and the ordering inverts, see docs/prune.md). ~10 s on the 2-vCPU VM.
+TEST(PruneSim, HallwayKeepsAFractionBelowTheForest) {
   PruneConfig c;
   c.icp = shipped_icp();
-  c.localises.samples = 10;
   c.threads = 2;
   const auto full = [](const std::string& world) {
     testing::SimMapOptions o;
     o.world = world;
-    o.nodes = 40;
+    o.nodes = 80;
     o.start_m = 4.0;
     return SimCase{testing::make_sim_dense_map(o)};
   };
   const SimCase hallway = full("hallway"), forest = full("forest");
   const PruneResult h = prune(hallway.map.edges, hallway.source(), c);
   const PruneResult f = prune(forest.map.edges, forest.source(), c);
-  const double fh = static_cast<double>(h.kept.size()) / 40.0, ff = static_cast<double>(f.kept.size()) / 40.0;
-  std::printf("fraction kept: hallway %.3f (%zu/40, %zu ICPs, %.1f s), forest %.3f (%zu/40, %zu ICPs, %.1f s)\n", fh,
+  const double fh = static_cast<double>(h.kept.size()) / 80.0, ff = static_cast<double>(f.kept.size()) / 80.0;
+  std::printf("fraction kept: hallway %.3f (%zu/80, %zu ICPs, %.1f s), forest %.3f (%zu/80, %zu ICPs, %.1f s)\n", fh,
               h.kept.size(), h.graph.icp_calls(), h.seconds, ff, f.kept.size(), f.graph.icp_calls(), f.seconds);
-  EXPECT_LT(fh, ff);
+  EXPECT_LT(fh + 0.1, ff);
 }
 
 TEST(PruneStudy, ErrorsGrowWithDistanceAndRowsAreOrdered) {

@@ -40,6 +40,7 @@ struct PruneOptions {
   int samples = 25, threads = 1, repeats = 50;
   std::uint64_t seed = 1;
   std::size_t max_reach = 0, cache = 64, study_pairs = 0;
+  std::string reach_search = "linear";
   std::int64_t study = -1;
   bool json = false, quiet = false;
   // Which LOCALISES options the command line set (the rest come from --config's `localises`).
@@ -181,6 +182,7 @@ int run_prune(PruneOptions& o) {
   if (o.seed_opt->count()) pc.localises.seed = o.seed;
   pc.threads = o.threads;
   pc.max_reach = o.max_reach;
+  pc.reach_search = o.reach_search == "gallop" ? loc::ReachSearch::Gallop : loc::ReachSearch::Linear;
   // The workers' references sit near each other: a few dozen clouds cover them.
   loc::NodeCloudCache cache([&](std::size_t i) { return dense.load(i); },
                             std::max<std::size_t>(o.cache, 2 * static_cast<std::size_t>(o.threads) + 2));
@@ -222,6 +224,7 @@ int run_prune(PruneOptions& o) {
     put("samples", std::to_string(pc.localises.samples));
     put("seed", std::to_string(pc.localises.seed));
     put("max_reach", std::to_string(pc.max_reach));
+    put("reach_search", o.reach_search);
     put("icp_config", file_text(settings.file.string()));
     put("nodes_before", std::to_string(nodes.size()));
     put("kept_ids", ids_text(kept_ids));
@@ -263,14 +266,16 @@ int run_prune(PruneOptions& o) {
     summary["spacing_before_m"] = loc::mean_spacing_m(dense.chain, all);
     summary["spacing_after_m"] = loc::mean_spacing_m(dense.chain, r.kept);
     summary["route_length_m"] = loc::route_distances(dense.chain).back();
-    summary["pairs_tested"] = r.graph.tested.size();
+    summary["pairs_tested"] = r.graph.pairs_run();
+    summary["pairs_inferred"] = r.graph.tested.size() - r.graph.pairs_run();
     summary["graph_edges"] = edges.size();
     summary["kept_ids"] = kept_ids;
     summary["threads"] = pc.threads;
     summary["parameters"] = {{"x", pc.localises.x_m},         {"y", pc.localises.y_m},
                              {"theta", pc.localises.theta_rad}, {"eps_pos", pc.localises.eps_pos_m},
                              {"eps_angle", pc.localises.eps_angle_rad}, {"samples", pc.localises.samples},
-                             {"seed", pc.localises.seed},       {"max_reach", pc.max_reach}};
+                             {"seed", pc.localises.seed},       {"max_reach", pc.max_reach},
+                             {"reach_search", o.reach_search}};
     summary["cloud_loads"] = cache.loads();
 
     if (!o.report.empty()) {
@@ -282,7 +287,8 @@ int run_prune(PruneOptions& o) {
                          {"localises", p.verdict.localises},
                          {"max_e_t", p.verdict.max_e_t},
                          {"max_e_r", p.verdict.max_e_r},
-                         {"icp_calls", p.verdict.icp_calls}});
+                         {"icp_calls", p.verdict.icp_calls},
+                         {"inferred", p.inferred}});
       rep["pairs"] = std::move(pairs);
       nlohmann::json gedges = nlohmann::json::array();
       for (const auto& [k, l] : edges) gedges.push_back({nodes[k].id, nodes[l].id});
@@ -340,6 +346,10 @@ void add_prune_command(CLI::App& root, CommandList& commands) {
   app->add_option("--threads", o->threads, "Worker threads (the result does not depend on it)")
       ->check(CLI::Range(1, 256));
   app->add_option("--max-reach", o->max_reach, "Test l only up to k + N (0: no bound, the seed's choice)");
+  app->add_option("--reach-search", o->reach_search,
+                  "linear: l = k+1, k+2, ... to the first failure (the seed's); gallop: k+1, k+2, k+4, ... then bisect "
+                  "(assumes localisability is monotone along the route; O(log reach) LOCALISES per node)")
+      ->check(CLI::IsMember({"linear", "gallop"}));
   app->add_option("--cache", o->cache, "Local maps held in memory at most");
   app->add_option("--report", o->report, "Write the whole localisability graph as JSON");
   app->add_option("--plot", o->plot, "Write a PNG: the route with kept and dropped nodes (with --study: Fig. 6)");

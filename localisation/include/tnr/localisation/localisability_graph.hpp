@@ -10,6 +10,7 @@
 // The predicate is abstract (PairTester) so the graph logic is tested with fakes and the real
 // one (LOCALISES by ICP, prune.hpp) builds each reference once per k.
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <stop_token>
@@ -27,6 +28,20 @@ struct PairVerdict {
 struct TestedPair {
   std::size_t k = 0, l = 0;
   PairVerdict verdict;
+  bool inferred = false;  // not tested: implied by a farther success (ReachSearch::Gallop)
+};
+
+// How the pairs of a reference k are searched.
+enum class ReachSearch : std::uint8_t {
+  // The seed's: l = k+1, k+2, ... up to the first failure. One LOCALISES per pair in reach.
+  Linear,
+  // Assumes localisability is monotone along the route (if l localises from k, every l' < l
+  // does): probes l = k+1, k+2, k+4, k+8, ... to the first failure, then bisects between the last
+  // success and it; the pairs in between are inferred successes. O(log reach) LOCALISES per
+  // reference: on open ground, where one node localises 30 ahead, 10 instead of 30. Where the
+  // assumption fails (an isolated failure inside the reach) the graph has edges the seed's
+  // search would not have tried.
+  Gallop,
 };
 
 // One worker's predicate. The graph builder calls set_reference(k) once, then test(l) for
@@ -48,6 +63,7 @@ struct GraphProgress {
 struct GraphBuildOptions {
   int threads = 1;             // workers; results do not depend on it
   std::size_t max_reach = 0;   // > 0: test l only up to k + max_reach (0: up to the last node)
+  ReachSearch reach_search = ReachSearch::Linear;
   // Called after each reference k is finished, from the worker that finished it (serialised).
   std::function<void(const GraphProgress&)> progress;
   std::stop_token stop;        // checked before every pair; a stopped build is marked cancelled
@@ -59,6 +75,7 @@ struct LocalisabilityGraph {
   bool cancelled = false;
 
   std::size_t icp_calls() const noexcept;
+  std::size_t pairs_run() const noexcept;  // tested, not inferred
   // The graph's edges: every consecutive pair plus every successful non-consecutive one.
   std::vector<std::pair<std::size_t, std::size_t>> edges() const;
 };

@@ -27,6 +27,7 @@ struct PruneConfig {
   LocalisesConfig localises;
   int threads = 1;
   std::size_t max_reach = 0;  // > 0: pairs (k, l) only for l <= k + max_reach (0: no bound)
+  ReachSearch reach_search = ReachSearch::Linear;  // the seed's; Gallop: see localisability_graph.hpp
   // Stop a pair at its first failed disturbance: eq. (8) is a conjunction, so the verdict is the
   // same and a failing pair costs fewer ICPs; its max e_t / e_r then cover the samples that ran.
   bool stop_at_first_failed_sample = true;
