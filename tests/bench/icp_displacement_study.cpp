@@ -61,6 +61,10 @@ Row study(const Scene& s, double d, bool aware, int starts) {
   c.class_aware = aware;
   c.max_correspondence_distance_m = 3.0;  // the seed's ICP had no distance gate; starts reach 2.5 m
   c.max_iterations = 60;
+  // With a 3 m gate point-to-plane creeps for many iterations by less than the shipped 1 mm:
+  // judge both variants fully converged.
+  c.translation_epsilon_m = 1e-4;
+  c.rotation_epsilon_rad = 1e-4;
   loc::IcpTarget t(c);
   t.build(s.target, 1);
   std::vector<double> err(static_cast<std::size_t>(starts));
