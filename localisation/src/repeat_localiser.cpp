@@ -29,7 +29,6 @@ RepeatLocaliser::RepeatLocaliser(const RepeatConfig& config, const IcpConfig& ic
       icp_(icp),
       icp_config_(icp),
       deskewed_(scan_capacity),
-      node_cloud_(icp.max_target_points),
       seed_(icp.seed) {}
 
 bool RepeatLocaliser::start(std::string& error) {
@@ -37,33 +36,21 @@ bool RepeatLocaliser::start(std::string& error) {
     error = "the map has no nodes";
     return false;
   }
-  if (!load_first()) {
-    error = load_error_;
+  // The first node comes through the prefetcher too (waited for): one place loads and builds.
+  prefetcher_ = std::make_unique<NodePrefetcher>(icp_config_, map_);
+  std::string_view why;
+  if (prefetcher_->take(0, target_, true, why) != PrefetchStatus::Ready) {
+    ++counters_.load_failures;
+    error = why;
     return false;
   }
-  prefetcher_ = std::make_unique<NodePrefetcher>(icp_config_, map_);
+  node_ = 0;
   if (map_.node_count() > 1) prefetcher_->request(1);
   started_ = true;
   return true;
 }
 
 RepeatLocaliser::~RepeatLocaliser() = default;
-
-bool RepeatLocaliser::load_first() noexcept {
-  load_error_.clear();
-  if (!map_.load(0, node_cloud_, load_error_)) {
-    ++counters_.load_failures;
-    return false;
-  }
-  const IcpStatus st = target_.build(node_cloud_, map_.node_id(0) + 1);
-  if (st != IcpStatus::Ready && st != IcpStatus::Truncated) {
-    load_error_ = "node local map unusable for ICP";
-    ++counters_.load_failures;
-    return false;
-  }
-  node_ = 0;
-  return true;
-}
 
 bool RepeatLocaliser::within_acquire(const Eigen::Isometry3d& jump) const noexcept {
   // Inside the (x, y, theta) ellipsoid, the region LOCALISES was tested on.

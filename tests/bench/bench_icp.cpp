@@ -99,12 +99,15 @@ void BM_Tnr_TargetBuild(benchmark::State& state) {
 }
 BENCHMARK(BM_Tnr_TargetBuild)->Arg(0)->Arg(1)->Arg(3)->Unit(benchmark::kMillisecond);
 
-// Registration alone (target prepared once, as the localiser does per map node).
-void BM_Tnr_Align(benchmark::State& state) {
+// Registration with the target built once (as the localiser does per map node); with
+// `prepared`, the source's geometry too (as small_gicp's align() after preprocess_points(), and
+// as LOCALISES runs its P ICPs on one reading), otherwise computed inside each call (a scan).
+void run_align(benchmark::State& state, bool prepared) {
   const auto c = config_for(static_cast<int>(state.range(0)));
   loc::IcpTarget t(c);
   t.build(pair().target, 1);
   loc::Icp icp(c);
+  if (prepared) icp.prepare_source(pair().source);
   loc::IcpResult r;
   for (auto _ : state) {
     r = icp.align(t, pair().source, Eigen::Isometry3d::Identity(), 1);
@@ -114,7 +117,10 @@ void BM_Tnr_Align(benchmark::State& state) {
   state.counters["converged"] = r.converged();
   accuracy(state, r.T_target_source);
 }
+void BM_Tnr_Align(benchmark::State& state) { run_align(state, false); }
 BENCHMARK(BM_Tnr_Align)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Arg(4)->Arg(5)->Unit(benchmark::kMillisecond);
+void BM_Tnr_AlignPrepared(benchmark::State& state) { run_align(state, true); }
+BENCHMARK(BM_Tnr_AlignPrepared)->Arg(0)->Arg(3)->Unit(benchmark::kMillisecond);
 
 // The source's neighbourhood geometry (normals, GICP covariances) alone: once per scan.
 void BM_Tnr_PrepareSource(benchmark::State& state) {
@@ -126,25 +132,6 @@ void BM_Tnr_PrepareSource(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Tnr_PrepareSource)->Arg(0)->Arg(3)->Unit(benchmark::kMillisecond);
-
-// Registration on a prepared source (both clouds' geometry done beforehand, as small_gicp's
-// align() after preprocess_points(), and as LOCALISES runs its P ICPs on one reading).
-void BM_Tnr_AlignPrepared(benchmark::State& state) {
-  const auto c = config_for(static_cast<int>(state.range(0)));
-  loc::IcpTarget t(c);
-  t.build(pair().target, 1);
-  loc::Icp icp(c);
-  icp.prepare_source(pair().source);
-  loc::IcpResult r;
-  for (auto _ : state) {
-    r = icp.align(t, pair().source, Eigen::Isometry3d::Identity(), 1);
-    benchmark::DoNotOptimize(r.iterations);
-  }
-  state.counters["iterations"] = r.iterations;
-  state.counters["converged"] = r.converged();
-  accuracy(state, r.T_target_source);
-}
-BENCHMARK(BM_Tnr_AlignPrepared)->Arg(0)->Arg(3)->Unit(benchmark::kMillisecond);
 
 // Everything from the voxelised clouds: target normals and kd-tree, then registration.
 void BM_Tnr_BuildAndAlign(benchmark::State& state) {

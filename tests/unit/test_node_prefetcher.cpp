@@ -64,12 +64,16 @@ loc::IcpConfig small_icp() {
   return c;
 }
 
-TEST(NodePrefetcher, PendingWhileLoadingThenReadyBySwapOnItsOwnThread) {
+// A prefetcher over a GatedMap, and the target the perception thread localises against.
+struct Prefetching : ::testing::Test {
   GatedMap map;
-  map.open(false);  // hold the load
-  loc::NodePrefetcher prefetcher(small_icp(), map);
-  loc::IcpTarget current(small_icp());
+  loc::NodePrefetcher prefetcher{small_icp(), map};
+  loc::IcpTarget current{small_icp()};
   std::string_view error;
+};
+
+TEST_F(Prefetching, PendingWhileLoadingThenReadyBySwapOnItsOwnThread) {
+  map.open(false);  // hold the load
   prefetcher.request(1);
   EXPECT_EQ(prefetcher.take(1, current, false, error), PrefetchStatus::Pending);
   EXPECT_FALSE(current.ready());
@@ -78,29 +82,22 @@ TEST(NodePrefetcher, PendingWhileLoadingThenReadyBySwapOnItsOwnThread) {
   EXPECT_TRUE(current.ready());
   EXPECT_EQ(current.size(), 210u);
   EXPECT_NE(map.loader_thread, std::this_thread::get_id());
-  // Taken once: the same node is not ready a second time without a new request.
   EXPECT_EQ(map.loads.load(), 1);
+  // Taken once: the same node is not ready a second time without a new request.
+  EXPECT_EQ(prefetcher.take(1, current, false, error), PrefetchStatus::Pending);
   prefetcher.request(2);
   EXPECT_EQ(prefetcher.take(2, current, true, error), PrefetchStatus::Ready);
   EXPECT_EQ(current.size(), 220u);
 }
 
-TEST(NodePrefetcher, AFailedLoadCarriesTheSourcesReason) {
-  GatedMap map;
-  loc::NodePrefetcher prefetcher(small_icp(), map);
-  loc::IcpTarget current(small_icp());
-  std::string_view error;
+TEST_F(Prefetching, AFailedLoadCarriesTheSourcesReason) {
   prefetcher.request(3);
   EXPECT_EQ(prefetcher.take(3, current, true, error), PrefetchStatus::Failed);
   EXPECT_EQ(error, "node 13: blob CRC mismatch");
   EXPECT_FALSE(current.ready());  // nothing was swapped in
 }
 
-TEST(NodePrefetcher, ANewerRequestReplacesTheOlderAndAnUnrequestedTakeAsksForIt) {
-  GatedMap map;
-  loc::NodePrefetcher prefetcher(small_icp(), map);
-  loc::IcpTarget current(small_icp());
-  std::string_view error;
+TEST_F(Prefetching, ANewerRequestReplacesTheOlderAndAnUnrequestedTakeAsksForIt) {
   prefetcher.request(1);
   EXPECT_EQ(prefetcher.take(1, current, true, error), PrefetchStatus::Ready);
   // Node 4 was never requested (the robot skipped ahead): take asks for it and waits.
@@ -113,6 +110,8 @@ TEST(NodePrefetcher, ANewerRequestReplacesTheOlderAndAnUnrequestedTakeAsksForIt)
   map.open(true);
   EXPECT_EQ(prefetcher.take(0, current, true, error), PrefetchStatus::Ready);
   EXPECT_EQ(current.size(), 200u);
+  // One slot: 2 is not left prepared beside it.
+  EXPECT_EQ(prefetcher.take(2, current, false, error), PrefetchStatus::Pending);
 }
 
 }  // namespace

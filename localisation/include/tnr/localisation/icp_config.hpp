@@ -21,8 +21,8 @@ std::string_view to_string(RobustKernel k) noexcept;
 
 // How the neighbourhood of a point (its normal, its GICP covariance) is chosen.
 enum class NormalMethod : std::uint8_t {
-  Radius,  // every point within normal_radius_m, spread and flatness checked (default)
-  Knn,     // the normal_neighbours nearest (the classic estimate; biased on lidar rings)
+  Radius,  // every point within normal_radius_m, spread and flatness checked
+  Knn,     // the normal_neighbours nearest within normal_radius_m (default; GICP's estimate)
 };
 std::string_view to_string(NormalMethod m) noexcept;
 

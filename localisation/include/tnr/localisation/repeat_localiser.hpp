@@ -83,15 +83,14 @@ class RepeatLocaliser {
                   const mapping::ElevationMapConfig& elevation, const Eigen::Isometry3d& base_from_sensor,
                   std::size_t scan_capacity, LocalMapSource& map, TaughtPath path);
 
-  // Loads the first node (on the calling thread) and starts preparing the next one; false (and
-  // error) when the map cannot be used. From here on only the prefetcher's thread reads the map.
+  // Loads the first node (waiting for it) and starts preparing the next one; false (and error)
+  // when the map cannot be used. Only the prefetcher's thread reads the map.
   bool start(std::string& error);
   RepeatStep on_scan(const fw::Scan& scan, const OdometryTrack& odometry) noexcept;
   ~RepeatLocaliser();
   const RepeatCounters& counters() const noexcept { return counters_; }
 
  private:
-  bool load_first() noexcept;
   bool within_acquire(const Eigen::Isometry3d& jump) const noexcept;
 
   RepeatConfig config_;
@@ -104,8 +103,6 @@ class RepeatLocaliser {
   IcpConfig icp_config_;
   std::unique_ptr<NodePrefetcher> prefetcher_;
   std::vector<Eigen::Vector3f> deskewed_;
-  mapping::FeatureCloud node_cloud_;
-  std::string load_error_;
   RepeatCounters counters_;
   std::size_t node_ = 0;
   bool started_ = false, have_pose_ = false, acquiring_ = true;
