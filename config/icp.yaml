@@ -34,7 +34,8 @@ normals:                   # the neighbourhood of a point: its normal and GICP c
   neighbours: 10           # knn: k nearest points
   radius: 1.0              # radius: neighbours within this (knn: the search is also bounded by it)
   min_points: 6            # radius: fewer neighbours: no normal
-  min_spread: 0.05         # radius: middle / largest eigenvalue at least this (one lidar ring is a line)
+  min_spread: 0.05         # radius: middle / largest eigenvalue at least this (one lidar ring is a line);
+                           # knn: the same test for a normal from fewer than k within the radius
   max_flatness: 0.3        # radius: smallest / middle eigenvalue at most this for a normal
 mahalanobis:
   enabled: false           # weight pairs by their residual covariance (seed 002 eq. 3)

@@ -81,7 +81,9 @@ Geometry analyse(const Moments& m, const GeometryLimits& limits) noexcept {
   g.has_cov = true;
   const Eigen::Vector3d eps(kGicpPlaneEpsilon, 1.0, 1.0);
   g.cov = (V * eps.asDiagonal() * V.transpose()).cast<float>();
-  if (std::max(l(0), 0.0) <= limits.max_flatness * l(1)) {
+  // A neighbourhood short of k (knn) is a surface only when it spans two directions.
+  const bool normal_ok = m.n >= limits.full_neighbourhood || l(1) >= limits.partial_min_spread * l(2);
+  if (normal_ok && std::max(l(0), 0.0) <= limits.max_flatness * l(1)) {
     g.normal = V.col(0).normalized().cast<float>();
     g.has_normal = g.normal.allFinite();
   }
@@ -199,7 +201,17 @@ GeometryLimits limits_of(const IcpConfig& c) noexcept {
     l.min_points = c.normal_min_points;
     l.min_spread = static_cast<float>(c.normal_min_spread);
     l.max_flatness = static_cast<float>(c.normal_max_flatness);
-  }  // Knn: the classic estimate, no checks beyond "not a line"
+  } else {
+    // Knn: the classic estimate, no checks beyond "not a line", except for a far point with
+    // fewer than k neighbours within the radius: it holds little more than its own ring, and a
+    // plane through one ring tilts about it. Such a neighbourhood gives a normal only when it
+    // passes the radius method's spread test. Without the test, point-to-plane with a 3 m gate
+    // landed 4.7 cm / 1.4 deg from small_gicp's T on the real pair (1.6 cm with it); dropping
+    // every short neighbourhood's normal, or taking the k nearest from 3 radii, were worse on
+    // the simulated scenes (docs/icp.md). GICP covariances are not affected.
+    l.full_neighbourhood = std::clamp(c.normal_neighbours, 1, 32);
+    l.partial_min_spread = static_cast<float>(c.normal_min_spread);
+  }
   return l;
 }
 

@@ -184,7 +184,9 @@ struct Moments {
 // neighbourhood is only used when it is spread in two directions (middle / largest eigenvalue at
 // least min_spread) and, for a normal, also flat (smallest / middle at most max_flatness).
 struct GeometryLimits {
-  int min_points = 3;
+  int min_points = 3;               // fewer: neither normal nor covariance
+  int full_neighbourhood = 0;       // fewer points (knn: short of k) ...
+  float partial_min_spread = 0.0f;  // ... give a normal only at this middle / largest eigenvalue
   float min_spread = 0.0f;
   float max_flatness = 1.0f;
 };
