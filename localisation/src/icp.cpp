@@ -5,6 +5,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -271,8 +272,16 @@ bool IcpTarget::ready() const noexcept { return impl_->ready; }
 std::size_t IcpTarget::size() const noexcept { return impl_->size; }
 const IcpConfig& IcpTarget::config() const noexcept { return impl_->config; }
 
+namespace {
+std::uint64_t next_build_id() noexcept {
+  static std::atomic<std::uint64_t> counter{0};  // ids only: no other state is shared
+  return ++counter;
+}
+}  // namespace
+
 IcpStatus IcpTarget::build(const FeatureCloud& reference, std::uint64_t seed) noexcept {
   Impl& m = *impl_;
+  m.build_id = next_build_id();
   m.ready = false;
   m.size = 0;
   for (auto& t : m.trees) t.reset();
@@ -378,7 +387,14 @@ struct Icp::Impl {
   // Per sampled source point (index s into `sample`), and a per-point mark of the sample.
   std::vector<std::uint32_t> sample;
   std::vector<std::uint8_t> sampled;
-  std::vector<Partner> partners;  // per sampled point: its last correspondence search
+  // Per source point (index i): its last correspondence search on the target `partners_for`
+  // names (IcpTarget::Impl::build_id). A partner is a fact about the target alone (the nearest
+  // to a position and the gap to the second), so it stays true across calls and across sources:
+  // LOCALISES's P runs on one target converge to about the same pose, and each run's fine stage
+  // then finds most of its pairs already known instead of searching the tree.
+  std::vector<Partner> partners;
+  std::uint64_t partners_for = 0;
+  std::size_t partners_used = 0;  // entries [0, partners_used) may hold facts about partners_for
   // Per correspondence.
   std::vector<std::uint32_t> pair_src, pair_tgt;
   std::vector<float> pair_d2, scratch;
@@ -545,7 +561,12 @@ IcpResult Icp::align(const IcpTarget& target, const FeatureCloud& source, const 
   std::size_t kept = 0;
   bool converged = false;
   int it = 0;
-  std::fill_n(m.partners.begin(), ns, Partner{});
+  if (m.partners_for != t.build_id) {
+    std::fill_n(m.partners.begin(), m.partners_used, Partner{});
+    m.partners_for = t.build_id;
+    m.partners_used = 0;
+  }
+  m.partners_used = std::max(m.partners_used, n_src);
   std::size_t last_visited = ns;
   bool coarse = c.coarse_stride > 1 && ns >= c.coarse_min_points;
   for (; it < c.max_iterations; ++it) {
@@ -564,28 +585,31 @@ IcpResult Icp::align(const IcpTarget& target, const FeatureCloud& source, const 
       const Eigen::Vector3f q = Rf * pts[i] + tf;
       // Reuse the last pair while the query has moved less than half the gap between its two
       // nearest target points at the last search (exact: no other point can have become
-      // nearer); otherwise search, bounded by the correspondence distance.
-      Partner& last = m.partners[s];
-      float d2;
-      if (last.target != kNoPartner && (q - last.query).squaredNorm() < last.margin2) {
-        d2 = (t.points[last.target] - q).squaredNorm();
-      } else {
+      // nearer); otherwise search, bounded by the correspondence distance. A partner left by
+      // another source (same target) may lie in another class's bucket: then it is ignored.
+      Partner& last = m.partners[i];
+      const auto lo = static_cast<std::uint32_t>(t.offset[b]), hi = static_cast<std::uint32_t>(t.offset[b + 1]);
+      const auto in_bucket = [&](std::uint32_t j) { return j != kNoPartner && j >= lo && j < hi; };
+      if (!in_bucket(last.target)) last.target = last.second = kNoPartner;
+      if (last.target == kNoPartner || !((q - last.query).squaredNorm() < last.margin2)) {
         detail::BoundedNearestTwo rs(dmax2f);
-        const auto off = static_cast<std::uint32_t>(t.offset[b]);
         for (const std::uint32_t known : {last.target, last.second})
-          if (known != kNoPartner) rs.seed(known - off, (t.points[known] - q).squaredNorm());
+          if (in_bucket(known)) rs.seed(known - lo, (t.points[known] - q).squaredNorm());
         t.trees[b]->findNeighbors(rs, q.data(), nanoflann::SearchParams());
         last.query = q;
         if (!rs.found()) {
           last.target = last.second = kNoPartner;  // nothing within the bound: search again next time
           continue;
         }
-        last.target = off + rs.best;
-        last.second = rs.second == detail::BoundedNearestTwo::kNone ? kNoPartner : off + rs.second;
+        last.target = lo + rs.best;
+        last.second = rs.second == detail::BoundedNearestTwo::kNone ? kNoPartner : lo + rs.second;
         const float margin = 0.5f * (std::sqrt(rs.second2) - std::sqrt(rs.best2));
         last.margin2 = margin * margin;
-        d2 = rs.best2;
       }
+      // One formula for a found and a kept pair, so that trimming sees the same distance
+      // whichever way the pair came (results do not depend on what an Icp searched before).
+      const float d2 = (t.points[last.target] - q).squaredNorm();
+      if (!(d2 <= dmax2f)) continue;  // a kept pair that drifted past the gate, as a search would
       const std::uint32_t jt = last.target;
       if (normal_filter) {
         if (!(flags[gi] & 1)) continue;

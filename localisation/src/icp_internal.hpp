@@ -293,6 +293,10 @@ struct IcpTarget::Impl {
   std::array<std::unique_ptr<detail::KdTree>, mapping::kPointClassCount> trees;
   std::size_t size = 0;
   bool ready = false;
+  // Names this build of the target, distinct across every IcpTarget of the process: an Icp
+  // keeps its correspondence facts (nearest target points, icp.cpp's Partner) while the target
+  // it searched is the same build, so its next align() on that target starts from them.
+  std::uint64_t build_id = 0;
 };
 
 }  // namespace tnr::loc

@@ -2,6 +2,7 @@
 // grid, side by side with Open3D's point-to-plane ICP on the same input (when Open3D is found),
 // and LOCALISES (25 ICPs). Counters: err_*_cm / err_*_deg against both published references.
 // Run on one core: taskset -c 0 build/tests/bench/bench_icp
+#include <array>
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -102,15 +103,19 @@ BENCHMARK(BM_Tnr_TargetBuild)->Arg(0)->Arg(1)->Arg(3)->Unit(benchmark::kMillisec
 // Registration with the target built once (as the localiser does per map node); with
 // `prepared`, the source's geometry too (as small_gicp's align() after preprocess_points(), and
 // as LOCALISES runs its P ICPs on one reading), otherwise computed inside each call (a scan).
+// Two builds of the target, used in turn: an Icp keeps what it learnt about the target it
+// searched last (its pairs), and one registration repeated on one build would measure a
+// second solve of the same problem, not a registration.
 void run_align(benchmark::State& state, bool prepared) {
   const auto c = config_for(static_cast<int>(state.range(0)));
-  loc::IcpTarget t(c);
-  t.build(pair().target, 1);
+  std::array<loc::IcpTarget, 2> t{loc::IcpTarget(c), loc::IcpTarget(c)};
+  for (auto& ti : t) ti.build(pair().target, 1);
   loc::Icp icp(c);
   if (prepared) icp.prepare_source(pair().source);
   loc::IcpResult r;
+  std::size_t k = 0;
   for (auto _ : state) {
-    r = icp.align(t, pair().source, Eigen::Isometry3d::Identity(), 1);
+    r = icp.align(t[k++ & 1], pair().source, Eigen::Isometry3d::Identity(), 1);
     benchmark::DoNotOptimize(r.iterations);
   }
   state.counters["iterations"] = r.iterations;
@@ -148,25 +153,36 @@ void BM_Tnr_BuildAndAlign(benchmark::State& state) {
 }
 BENCHMARK(BM_Tnr_BuildAndAlign)->Arg(0)->Arg(3)->Unit(benchmark::kMillisecond);
 
-// Args: threads, metric (0 point-to-plane, 3 gicp).
+// Args: threads, metric (0 point-to-plane, 3 gicp), correspondence gate in dm (10: the shipped
+// config/icp.yaml's 1 m, as the pruner runs it; 20: 2 m, the figure recorded before). Two target
+// builds in turn, as above: the P runs of one call share what they learn about the target, a
+// next call starts afresh.
 void BM_Tnr_Localises25(benchmark::State& state) {
   loc::IcpConfig c = config_for(static_cast<int>(state.range(1)));
-  c.max_correspondence_distance_m = 2.0;
-  loc::IcpTarget t(c);
-  t.build(pair().target, 1);
+  c.max_correspondence_distance_m = 0.1 * static_cast<double>(state.range(2));
+  std::array<loc::IcpTarget, 2> t{loc::IcpTarget(c), loc::IcpTarget(c)};
+  for (auto& ti : t) ti.build(pair().target, 1);
   loc::LocalisesConfig lc;
   lc.threads = static_cast<int>(state.range(0));
   loc::Localises L(c, lc);
   loc::LocalisesResult r;
+  std::size_t k = 0;
   for (auto _ : state) {
-    r = L.run(t, pair().source, pair().small_gicp);
+    r = L.run(t[k++ & 1], pair().source, pair().small_gicp);
     benchmark::DoNotOptimize(r.localises);
   }
   state.counters["localises"] = r.localises;
   state.counters["max_e_t_cm"] = r.max_e_t * 100;
   state.counters["icp_calls"] = r.icp_calls;
 }
-BENCHMARK(BM_Tnr_Localises25)->Args({1, 0})->Args({1, 3})->Args({2, 3})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Tnr_Localises25)
+    ->Args({1, 0, 20})
+    ->Args({1, 3, 20})
+    ->Args({2, 3, 20})
+    ->Args({1, 0, 10})
+    ->Args({1, 3, 10})
+    ->Args({2, 3, 10})
+    ->Unit(benchmark::kMillisecond);
 
 #ifdef TNR_HAVE_OPEN3D
 std::shared_ptr<open3d::geometry::PointCloud> o3d_cloud(const mapping::FeatureCloud& c) {

@@ -131,6 +131,40 @@ TEST(Icp, SameSeedSameResult) {
   EXPECT_EQ(ra.iterations, rb.iterations);
 }
 
+// An Icp keeps the pairs it found on a target (the nearest target point to a position and the
+// gap to the second) for its next call on the same build of that target; LOCALISES's P runs
+// gain from it. Those are facts about the target alone, so no answer may depend on them: a
+// warm Icp must give, bit for bit, what a fresh one gives, whatever it aligned before (other
+// starts, other seeds and sub-samples, another target built into the same object).
+TEST(Icp, WhatItLearntOfATargetNeverChangesAnAnswer) {
+  const auto& p = real_pair();
+  for (const IcpConfig& c : {IcpConfig{}, loc::seed000_preset()}) {
+    IcpTarget target(c);
+    ASSERT_EQ(target.build(p.target, 1), IcpStatus::Ready);
+    Icp warm(c);
+    warm.prepare_source(p.source);
+    const Eigen::Isometry3d starts[] = {xyz_yaw(1.2, -0.5, 0, 0.15) * p.small_gicp, Eigen::Isometry3d::Identity(),
+                                        xyz_yaw(-0.8, 0.6, 0, -0.1) * p.small_gicp};
+    std::uint64_t seed = 5;
+    for (const auto& init : starts) {
+      Icp fresh(c);
+      const auto rf = fresh.align(target, p.source, init, seed);
+      const auto rw = warm.align(target, p.source, init, seed);
+      EXPECT_TRUE(rf.T_target_source.matrix() == rw.T_target_source.matrix()) << c.reading_fraction;
+      EXPECT_EQ(rf.iterations, rw.iterations);
+      EXPECT_EQ(rf.correspondences, rw.correspondences);
+      ++seed;  // the preset sub-samples: another sample of the same reading
+    }
+    // The same object rebuilt on another cloud (the source's): nothing learnt of the first holds.
+    ASSERT_EQ(target.build(p.source, 1), IcpStatus::Ready);
+    Icp fresh(c);
+    const auto rf = fresh.align(target, p.target, p.small_gicp.inverse(), 1);
+    const auto rw = warm.align(target, p.target, p.small_gicp.inverse(), 1);
+    EXPECT_TRUE(rf.T_target_source.matrix() == rw.T_target_source.matrix());
+    EXPECT_EQ(rf.iterations, rw.iterations);
+  }
+}
+
 // A bumpy surface z = base + 0.1 sin(x) cos(y) on a grid.
 void bumpy(FeatureCloud& c, double base, PointClass cls, const Eigen::Isometry3d& T = Eigen::Isometry3d::Identity()) {
   for (double x = -4; x <= 4; x += 0.2)
@@ -174,6 +208,20 @@ TEST(Icp, ClassAwareMatchesOnlyWithinAClass) {
   const auto r = icp.align(t, edges, Eigen::Isometry3d::Identity(), 1);
   EXPECT_EQ(r.status, IcpStatus::TooFewCorrespondences);
   EXPECT_EQ(r.correspondences, 0u);
+  // The pairs one source's points found lie in their classes' target buckets; another source
+  // whose point i has another class must not inherit point i's pair (a warm Icp answers as a
+  // fresh one does). The second source starts exactly where the first ended, so every one of
+  // its queries sits on a remembered one: only the bucket check keeps it off the gap sheet.
+  FeatureCloud gap(2000), traversable(2000);
+  bumpy(gap, 0.05, PointClass::Gap);
+  bumpy(traversable, 0.05, PointClass::Traversable);
+  Icp warm(c), fresh(c);
+  const auto rg = warm.align(t, gap, Eigen::Isometry3d::Identity(), 1);
+  ASSERT_TRUE(rg.converged());
+  const auto rw = warm.align(t, traversable, rg.T_target_source, 1);
+  const auto rf = fresh.align(t, traversable, rg.T_target_source, 1);
+  EXPECT_TRUE(rw.T_target_source.matrix() == rf.T_target_source.matrix());
+  EXPECT_LT(translation_error(rw.T_target_source, xyz_yaw(0, 0, -0.05, 0)), 0.01);  // onto the traversable sheet
 }
 
 FeatureCloud sim_cloud(const sim::World& world, const Eigen::Isometry3d& pose, double crop_m, std::uint64_t seed) {
