@@ -17,6 +17,7 @@ add_library(tnr_teach_repeat STATIC
   src/taught_path.cpp
   src/repeat_localiser.cpp
   src/node_prefetcher.cpp
+  src/target_builder.cpp
   src/prune.cpp
   src/localisability_graph.cpp
   src/fewest_nodes_path.cpp

@@ -69,7 +69,7 @@ if(TNR_BUILD_TESTS)
   target_link_libraries(test_map_store PRIVATE tnr::mapping)
   tnr_add_test(test_prune unit/test_prune.cpp cli/test_prune_cli.cpp)
   target_link_libraries(test_prune PRIVATE tnr::localisation tnr_sim)
-  tnr_add_test(test_teach_repeat unit/test_odometry_track.cpp unit/test_teach_repeat.cpp unit/test_node_prefetcher.cpp
+  tnr_add_test(test_teach_repeat unit/test_odometry_track.cpp unit/test_teach_repeat.cpp unit/test_node_prefetcher.cpp unit/test_target_builder.cpp
                cli/test_teach_repeat_cli.cpp)
   target_link_libraries(test_teach_repeat PRIVATE tnr::localisation tnr_sim)
   target_compile_definitions(test_teach_repeat PRIVATE TNR_BUILD_DIR="${PROJECT_BINARY_DIR}" TNR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -39,6 +39,7 @@ TeachMapper::TeachMapper(const TeachConfig& config, const IcpConfig& icp, const 
       base_from_sensor_(base_from_sensor),
       builder_(local_map, elevation, scan_capacity),
       target_(icp),
+      next_target_(icp, local_map.max_points),
       icp_(icp),
       deskewed_(scan_capacity),
       node_cloud_(local_map.max_points),
@@ -79,6 +80,13 @@ TeachStep TeachMapper::on_scan(const fw::Scan& scan, const OdometryTrack& odomet
     Eigen::Isometry3d T_node_scan = prior;
     bool accepted = false;
     if (config_.icp_odometry) {
+      if (next_target_.pending()) {  // the current node's target, built since its scan
+        // A node too sparse for a target leaves it not ready: align() then says too_few_points
+        // and the scan falls back to the odometry, as it did when the build ran here.
+        bool waited = false;
+        next_target_.take(target_, waited);
+        counters_.target_waits += waited ? 1 : 0;
+      }
       step.icp = icp_.align(target_, cloud, prior, seed_++);
       const Eigen::Isometry3d jump = prior.inverse() * step.icp.T_target_source;
       accepted = (step.icp.status == IcpStatus::Converged || step.icp.status == IcpStatus::MaxIterations) &&
@@ -126,7 +134,7 @@ TeachStep TeachMapper::on_scan(const fw::Scan& scan, const OdometryTrack& odomet
   next.local_map = &node_cloud_;
   node_ = next;
   have_node_ = true;
-  target_.build(node_cloud_, node_.id + 1);
+  if (config_.icp_odometry) next_target_.submit(node_cloud_, node_.id + 1);
   T_node_last_ = Eigen::Isometry3d::Identity();
   ++counters_.nodes;
   return step;

@@ -60,15 +60,15 @@ void BM_TeachScan(benchmark::State& state) {
       test::feed_truth(f.teach, next, scan->info().end_time_s, track);
       test::ThreadAllocationCounter counter;
       const double t0 = thread_cpu_ms();
-      const loc::TeachStep step = teach.on_scan(*scan, track);
+      teach.on_scan(*scan, track);
       cpu_ms += thread_cpu_ms() - t0;
-      if (!step.new_node) allocations += counter.count();
+      allocations += counter.count();  // new-node scans included: their targets build elsewhere
       ++scans;
     }
   }
   state.counters["scans"] = static_cast<double>(scans);
   state.counters["ms_per_scan"] = static_cast<double>(cpu_ms) / static_cast<double>(std::max<std::uint64_t>(scans, 1));
-  state.counters["allocs_per_tracked_scan"] = static_cast<double>(allocations) / static_cast<double>(std::max<std::uint64_t>(scans, 1));
+  state.counters["allocs_per_scan"] = static_cast<double>(allocations) / static_cast<double>(std::max<std::uint64_t>(scans, 1));
 }
 BENCHMARK(BM_TeachScan)->Unit(benchmark::kMillisecond)->Iterations(2)->MeasureProcessCPUTime();
 

@@ -56,9 +56,9 @@ class TeachRepeat : public ::testing::Test {
     if (allocations) *allocations = 0;
     for (const auto& scan : teach_->scans) {
       feed(*teach_, next, scan->info().end_time_s, track);
-      test::AllocationCounter counter;
+      test::ThreadAllocationCounter counter;  // this thread's: the target builder's are its own
       const loc::TeachStep step = teach.on_scan(*scan, track);
-      if (allocations && !step.new_node) *allocations += counter.count();
+      if (allocations) *allocations += counter.count();
       if (steps) steps->push_back(step);
       if (step.new_node) map.add(teach.last_node());
     }
@@ -74,7 +74,7 @@ Pass* TeachRepeat::teach_ = nullptr;
 Pass* TeachRepeat::repeat_ = nullptr;
 tools::TeachRepeatSettings* TeachRepeat::settings_ = nullptr;
 
-TEST_F(TeachRepeat, TeachMakesNodesAtTheConfiguredSpacingWithoutAllocatingPerScan) {
+TEST_F(TeachRepeat, TeachMakesNodesAtTheConfiguredSpacingWithoutAllocatingOnAnyScan) {
   std::vector<loc::TeachStep> steps;
   std::uint64_t allocations = 0;
   const MemoryMap map = teach_map(&steps, &allocations);
@@ -84,8 +84,9 @@ TEST_F(TeachRepeat, TeachMakesNodesAtTheConfiguredSpacingWithoutAllocatingPerSca
     EXPECT_GE(rel.translation().norm() + 1e-9, settings_->teach.node_spacing_m) << i;
     EXPECT_LT(rel.translation().norm(), 0.2 + 0.12) << i;  // at 0.8 m/s a scan moves 8 cm
   }
-  // Tracked scans (no node made) allocate nothing: the fixed-memory path.
-  EXPECT_EQ(allocations, 0u);
+  // No scan allocates on the perception thread, new nodes included (their targets are built on
+  // the TargetBuilder's thread): the fixed-memory path.
+  EXPECT_EQ(allocations, 0u) << "over " << steps.size() << " scans, " << map.poses.size() << " of them new nodes";
   std::size_t tracked = 0;
   for (const auto& s : steps) tracked += s.event == loc::TeachEvent::Tracked || s.event == loc::TeachEvent::NewNode;
   EXPECT_GT(tracked, steps.size() * 9 / 10);

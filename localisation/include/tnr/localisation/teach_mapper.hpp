@@ -6,8 +6,10 @@
 // the ICP transform. Seed 000 taught densely (and pruned afterwards): 0.2 m or 5 deg.
 //
 // One scan at a time, in fixed memory: the scan's buffers, the node's ICP target and the
-// workspace are sized by the constructor. New nodes are handed to the caller (on_scan's
-// result points at them), who stores them.
+// workspace are sized by the constructor. A new node's ICP target is built on a TargetBuilder
+// thread between that scan and the next (which takes it, waiting only if the build is still
+// running), so no scan allocates on the caller's thread, new nodes included. New nodes are
+// handed to the caller (on_scan's result points at them), who stores them.
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <cstdint>
@@ -19,6 +21,7 @@
 #include "tnr/localisation/local_map_builder.hpp"
 #include "tnr/localisation/odometry_track.hpp"
 #include "tnr/localisation/prior_fusion.hpp"
+#include "tnr/localisation/target_builder.hpp"
 
 namespace tnr::loc {
 
@@ -67,6 +70,7 @@ struct TeachNode {
 
 struct TeachCounters {
   std::uint64_t scans = 0, nodes = 0, icp_accepted = 0, odometry_only = 0, skipped = 0;
+  std::uint64_t target_waits = 0;  // scans that waited for the new node's target to be built
   double distance_m = 0;  // along the node chain
 };
 
@@ -87,7 +91,8 @@ class TeachMapper {
   TeachConfig config_;
   Eigen::Isometry3d base_from_sensor_;
   LocalMapBuilder builder_;
-  IcpTarget target_;
+  IcpTarget target_;            // the current node's, once taken from next_target_
+  TargetBuilder next_target_;   // builds a new node's target off this thread
   Icp icp_;
   std::vector<Eigen::Vector3f> deskewed_;
   mapping::FeatureCloud node_cloud_;  // the current node's local map (copied from the builder)
