@@ -6,7 +6,9 @@
 // simulated scans 1 m apart in the underpass, forest and hallway worlds (truth from the sim).
 // Classes come from the elevation mapper (label_points over a map built from each cloud).
 //
-//   icp_displacement_study [OUT_DIR] [STARTS]   writes OUT_DIR/icp_displacement_study.csv and .svg
+//   icp_displacement_study [OUT_DIR] [STARTS] [METRIC]   writes OUT_DIR/icp_displacement_study.csv
+//   and .svg; METRIC point_to_plane (default, the seed's) or gicp (the shipped metric: files
+//   icp_displacement_study_gicp.*)
 #include <tbb/parallel_for.h>
 
 #include <cmath>
@@ -56,8 +58,9 @@ struct Row {
   double mean_err = 0, ci95 = 0, mean_err_ok = 0;
 };
 
-Row study(const Scene& s, double d, bool aware, int starts) {
+Row study(const Scene& s, double d, bool aware, int starts, loc::ErrorMetric metric) {
   loc::IcpConfig c;
+  c.metric = metric;
   c.class_aware = aware;
   c.max_correspondence_distance_m = 3.0;  // the seed's ICP had no distance gate; starts reach 2.5 m
   c.max_iterations = 60;
@@ -125,6 +128,12 @@ Scene sim_scene(const std::string& world_name) {
 int main(int argc, char** argv) {
   const std::string out = argc > 1 ? argv[1] : "docs";
   const int starts = argc > 2 ? std::atoi(argv[2]) : 200;
+  const std::string metric_name = argc > 3 ? argv[3] : "point_to_plane";
+  if (metric_name != "point_to_plane" && metric_name != "gicp") {
+    std::cerr << "METRIC must be point_to_plane or gicp, not " << metric_name << "\n";
+    return 2;
+  }
+  const loc::ErrorMetric metric = metric_name == "gicp" ? loc::ErrorMetric::Gicp : loc::ErrorMetric::PointToPlane;
   std::vector<Scene> scenes;
   {
     const std::string dir = std::string(TNR_TEST_DATA_DIR) + "/koide3-fast_gicp/";
@@ -145,13 +154,14 @@ int main(int argc, char** argv) {
     std::cerr << ")\n";
     for (double d : {0.5, 1.0, 1.5, 2.0, 2.5})
       for (bool aware : {true, false}) {
-        rows.push_back(study(s, d, aware, starts));
+        rows.push_back(study(s, d, aware, starts, metric));
         const Row& r = rows.back();
         std::fprintf(stderr, "  %-12s d=%.1f %-12s diverged %5.1f %%  mean err %.3f m (+-%.3f)\n", r.scene.c_str(), d,
                      aware ? "classified" : "unclassified", 100.0 * r.diverged / r.runs, r.mean_err, r.ci95);
       }
   }
-  std::ofstream csv(out + "/icp_displacement_study.csv");
+  const std::string stem = out + "/icp_displacement_study" + (metric_name == "gicp" ? "_gicp" : "");
+  std::ofstream csv(stem + ".csv");
   csv << "scene,max_translation_m,max_rotation_deg,variant,runs,diverged,divergence_pct,mean_error_m,ci95_m,mean_error_converged_m\n";
   for (const auto& r : rows)
     csv << r.scene << ',' << r.d << ",5," << (r.aware ? "classified" : "unclassified") << ',' << r.runs << ','
@@ -186,7 +196,7 @@ int main(int argc, char** argv) {
   svg << "<rect x='" << pad + 260 << "' y='" << H + pad + 22 << "' width='10' height='10' fill='#ff7f0e'/><text x='"
       << pad + 274 << "' y='" << H + pad + 31 << "'>unclassified; x: max translation (m), rotation +-5 deg, " << starts
       << " starts</text>\n</svg>\n";
-  std::ofstream(out + "/icp_displacement_study.svg") << svg.str();
-  std::cerr << "wrote " << out << "/icp_displacement_study.csv and .svg\n";
+  std::ofstream(stem + ".svg") << svg.str();
+  std::cerr << "wrote " << stem << ".csv and .svg\n";
   return 0;
 }

@@ -87,10 +87,7 @@ int run_repeat(const RepeatOptions& o) {
   double ms_sum = 0, ms_max = 0, cross_abs_sum = 0;
   std::uint64_t rows = 0;
   // Ctrl-C / SIGTERM end the pass cleanly: TRAJ.csv keeps every row so far.
-  PassOptions pass_options;
-  pass_options.odometry_capacity = s.odometry_buffer;
-  pass_options.replay_speed = o.speed;
-  pass_options.stop = [&signals] { return signals.requested(); };
+  const PassOptions pass_options{s.odometry_buffer, o.speed, [&signals] { return signals.requested(); }};
   const auto wall0 = std::chrono::steady_clock::now();
   const PassResult pass = run_pass(o.lidar, lidar, o.base, base, pass_options,
                                    [&](const fw::Scan& scan, const loc::OdometryTrack& odometry) {

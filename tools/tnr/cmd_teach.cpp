@@ -73,10 +73,7 @@ int run_teach(const TeachOptions& o) {
   double scan_ms_sum = 0, scan_ms_max = 0;  // per scan after the first node (de-skew, ICP, node)
   std::uint64_t timed_scans = 0;
   // Ctrl-C / SIGTERM end a live teach: the nodes so far are committed like a finished pass.
-  PassOptions pass_options;
-  pass_options.odometry_capacity = s.odometry_buffer;
-  pass_options.replay_speed = o.speed;
-  pass_options.stop = [&signals] { return signals.requested(); };
+  const PassOptions pass_options{s.odometry_buffer, o.speed, [&signals] { return signals.requested(); }};
   const auto wall0 = std::chrono::steady_clock::now();
   const PassResult pass = run_pass(o.lidar, lidar, o.base, base, pass_options,
                                    [&](const fw::Scan& scan, const loc::OdometryTrack& odometry) {
