@@ -6,6 +6,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstring>
@@ -116,18 +117,37 @@ TEST(UdpSource, MontereyOverLoopbackArrivesIdenticalAndInOrderWithoutAllocating)
   ASSERT_EQ(n, sent.size()) << "last status " << to_string(s) << ", kernel drops " << source->kernel_drops();
   EXPECT_EQ(source->kernel_drops(), 0u);
   const double now = utc_now_s();
+  // Each stream arrives identical and in order. Between the two sockets the send order is not
+  // guaranteed: loopback queues a datagram on the sending CPU's backlog, so when the sender
+  // moves between cores a packet can reach its socket after one sent later reached the other
+  // (a NIC's receive queues, data and position being separate flows, can do the same); the
+  // source merges the two by the stamps of what is queued, which is all a reader can see, and
+  // consumers use each stream on its own (scans from data packets, time from position
+  // packets). Nor are kernel receive stamps monotone: on this 2-vCPU VM, even idle, about one
+  // run in five has a stamp 11-13.5 ms before its predecessor's in the same stream (they are
+  // taken on whichever CPU queues the packet). So a stamp may step back, but only by less than
+  // kStampSlack_s: a wrong clock or unit would be off by far more.
+  constexpr double kStampSlack_s = 0.05;
+  double last_data_stamp = 0.0, last_position_stamp = 0.0;
+  std::vector<std::size_t> sent_data, sent_position;
+  for (std::size_t i = 0; i < sent.size(); ++i)
+    (sent[i].kind == LidarPacketKind::Data ? sent_data : sent_position).push_back(i);
+  std::size_t next_data = 0, next_position = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    const LidarPacket& a = sent[i];
     const LidarPacket& b = received[i];
-    ASSERT_EQ(a.kind, b.kind) << i;
+    const bool data = b.kind == LidarPacketKind::Data;
+    auto& next = data ? next_data : next_position;
+    const auto& of_kind = data ? sent_data : sent_position;
+    ASSERT_LT(next, of_kind.size()) << i;
+    const LidarPacket& a = sent[of_kind[next++]];
     ASSERT_EQ(a.size, b.size) << i;
     ASSERT_EQ(0, std::memcmp(a.bytes.data(), b.bytes.data(), a.size)) << i;
     ASSERT_EQ(b.source_ip, kLoopback);
     ASSERT_EQ(b.dest_ip, kLoopback);
     ASSERT_EQ(b.dest_port, a.kind == LidarPacketKind::Data ? data_port : position_port);
-    if (i > 0) {
-      ASSERT_GE(b.stamp_s, received[i - 1].stamp_s) << i;
-    }
+    double& last_stamp = data ? last_data_stamp : last_position_stamp;
+    ASSERT_GT(b.stamp_s, last_stamp - kStampSlack_s) << i;
+    last_stamp = std::max(last_stamp, b.stamp_s);
   }
   EXPECT_TRUE(source->kernel_timestamps());
   EXPECT_NEAR(received.front().stamp_s, now, 10.0);  // UTC seconds, not a monotonic clock
