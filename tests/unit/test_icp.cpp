@@ -146,6 +146,7 @@ TEST(Icp, WhatItLearntOfATargetNeverChangesAnAnswer) {
     const Eigen::Isometry3d starts[] = {xyz_yaw(1.2, -0.5, 0, 0.15) * p.small_gicp, Eigen::Isometry3d::Identity(),
                                         xyz_yaw(-0.8, 0.6, 0, -0.1) * p.small_gicp};
     std::uint64_t seed = 5;
+    Eigen::Isometry3d last_result = Eigen::Isometry3d::Identity();
     for (const auto& init : starts) {
       Icp fresh(c);
       const auto rf = fresh.align(target, p.source, init, seed);
@@ -153,13 +154,21 @@ TEST(Icp, WhatItLearntOfATargetNeverChangesAnAnswer) {
       EXPECT_TRUE(rf.T_target_source.matrix() == rw.T_target_source.matrix()) << c.reading_fraction;
       EXPECT_EQ(rf.iterations, rw.iterations);
       EXPECT_EQ(rf.correspondences, rw.correspondences);
+      last_result = rw.T_target_source;
       ++seed;  // the preset sub-samples: another sample of the same reading
     }
-    // The same object rebuilt on another cloud (the source's): nothing learnt of the first holds.
-    ASSERT_EQ(target.build(p.source, 1), IcpStatus::Ready);
+    // The same object rebuilt on the target's points in reverse order: the same surfaces, but
+    // index j now names another point. The warm Icp starts where its last call ended, so its
+    // first queries sit on the remembered ones; only forgetting what it learnt of the first
+    // build keeps it from pairing with whatever point now has a remembered index.
+    FeatureCloud reversed(p.target.size());
+    for (std::size_t k = p.target.size(); k-- > 0;)
+      reversed.push(p.target.points()[k], p.target.classes()[k], p.target.variances()[k]);
+    ASSERT_EQ(target.build(reversed, 1), IcpStatus::Ready);
+    const Eigen::Isometry3d& where_it_ended = last_result;
     Icp fresh(c);
-    const auto rf = fresh.align(target, p.target, p.small_gicp.inverse(), 1);
-    const auto rw = warm.align(target, p.target, p.small_gicp.inverse(), 1);
+    const auto rf = fresh.align(target, p.source, where_it_ended, seed - 1);  // the last call's sample
+    const auto rw = warm.align(target, p.source, where_it_ended, seed - 1);
     EXPECT_TRUE(rf.T_target_source.matrix() == rw.T_target_source.matrix());
     EXPECT_EQ(rf.iterations, rw.iterations);
   }

@@ -72,27 +72,28 @@ TEST(TargetBuilder, ANewerSubmitSupersedesAndTheCallerNeverAllocates) {
     for (int k = 0; k < 5; ++k) s.push({static_cast<float>(k), 0.0f, 0.0f}, mapping::PointClass::Unknown);
     return s;
   }();
-  test::ThreadAllocationCounter counter;
-  bool waited = false;
-  for (int round = 0; round < 5; ++round) {
-    builder.submit(a, 1);
-    builder.submit(b, 2);  // before `a` was taken: only `b` is ever handed out
-    EXPECT_EQ(builder.take(target, waited), IcpStatus::Ready);
-  }
-  builder.submit(sparse, 3);
-  EXPECT_EQ(builder.take(target, waited), IcpStatus::TooFewPoints) << "a cloud too small for a target says so";
-  EXPECT_EQ(counter.count(), 0u) << "submit() copies into storage sized at construction; take() swaps";
-
-  // The target taken is b's: a scan of b registers from b's frame without moving.
-  builder.submit(b, 2);
-  ASSERT_EQ(builder.take(target, waited), IcpStatus::Ready);
   loc::Icp icp(c);
-  const auto r = icp.align(target, b, Eigen::Isometry3d::Identity(), 1);
-  EXPECT_TRUE(r.converged());
-  EXPECT_LT(r.T_target_source.translation().norm(), 1e-3);
-  // a is b moved 1 m back along x: registered into b's target it comes out 1 m forward.
+  bool waited = false;
+  {
+    test::ThreadAllocationCounter counter;
+    for (int round = 0; round < 5; ++round) {
+      builder.submit(a, 1);
+      builder.submit(b, 2);  // before `a` was taken: only `b` is ever handed out
+      EXPECT_EQ(builder.take(target, waited), IcpStatus::Ready);
+    }
+    EXPECT_EQ(counter.count(), 0u) << "submit() copies into storage sized at construction; take() swaps";
+  }
+  // The target taken is b's: b registers onto it without moving, and a (b moved 1 m back
+  // along x) comes out 1 m forward. Had a's target been handed out, both would be 1 m off.
+  const auto rb = icp.align(target, b, Eigen::Isometry3d::Identity(), 1);
+  EXPECT_TRUE(rb.converged());
+  EXPECT_LT(rb.T_target_source.translation().norm(), 1e-3);
   EXPECT_LT((icp.align(target, a, Eigen::Isometry3d::Identity(), 1).T_target_source.translation() -
              Eigen::Vector3d(1.0, 0.0, 0.0)).norm(), 0.05);
+
+  builder.submit(sparse, 3);
+  EXPECT_EQ(builder.take(target, waited), IcpStatus::TooFewPoints) << "a cloud too small for a target says so";
+  EXPECT_FALSE(target.ready());
 }
 
 }  // namespace

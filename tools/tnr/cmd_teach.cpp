@@ -117,6 +117,7 @@ int run_teach(const TeachOptions& o) {
                         {"route_length_m", c.distance_m},
                         {"icp_accepted", c.icp_accepted},
                         {"odometry_only", c.odometry_only},
+                        {"target_waits", c.target_waits},
                         {"skipped", c.skipped + pass.scans_without_odometry},
                         {"odometry_samples", pass.odometry_samples},
                         {"scan_ms_mean", timed_scans ? scan_ms_sum / static_cast<double>(timed_scans) : 0.0},
