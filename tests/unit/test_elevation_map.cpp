@@ -159,6 +159,29 @@ TEST(ElevationMap, GapBecomesVerticalWhenTheGapFillsIn) {
   EXPECT_EQ(class_at(m, 3.5, 0.3), PointClass::Gap);  // untouched cells keep their class
 }
 
+TEST(ElevationMap, VerticalBecomesAGapWhenTheGroundUnderAnOverhangIsSeen) {
+  // Seed 002, Sec. 3: a cell may change "from the label 'vertical cell' ... to the label 'gap
+  // cell'". Seen from afar, a bridge's front face (x = 4, z 2.8 to 3.5) fills its cells with
+  // one tall interval: vertical. Once the ground under it is seen, the cell holds the ground and
+  // the deck with 2.8 m between them: a gap, passable at the ground.
+  Scene face;
+  face.wall_x(4.02, -0.5, 0.5, 2.8, 3.5);
+  ElevationMap m(small_config());
+  const auto T = sensor_at(0, 0, 0.9);
+  m.insert(face.in_sensor_frame(T), T);
+  m.classify();
+  EXPECT_EQ(class_at(m, 4.05, 0.0), PointClass::Vertical);
+  Scene ground;
+  ground.patch(3.0, 5.0, -0.5, 0.5, 0.0);
+  m.insert(ground.in_sensor_frame(T), T);
+  m.classify();
+  const auto v = m.cell_at({4.05, 0.0});
+  ASSERT_TRUE(v);
+  EXPECT_EQ(v->cls, PointClass::Gap);
+  EXPECT_NEAR(v->lowest, 0.0, 0.05);
+  EXPECT_GE(v->intervals, 2);
+}
+
 TEST(ElevationMap, ACurbTopIsAnEdge) {
   // Street at 0, a 25 cm curb at y = 2 (face included), pavement beyond.
   Scene s;
