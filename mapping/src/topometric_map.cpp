@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 
@@ -13,7 +14,7 @@ constexpr std::string_view kExtraPrefix = "extra.";
 
 // The named fields' keys; anything else read back goes to `extra`.
 constexpr std::string_view kNamed[] = {"sensor",     "extrinsic",   "config.icp",     "config.elevation",
-                                       "teach_date", "tnr_version", "source_captures"};
+                                       "teach_date", "tnr_version", "source_captures", "taught_path"};
 
 std::string format_matrix(const Eigen::Matrix4d& T) {
   // %.17g: every double reads back to the same bits.
@@ -45,6 +46,25 @@ bool parse_matrix(std::string_view text, Eigen::Matrix4d& T) {
   return k == 16;
 }
 
+// "x y" per line; false on anything else (a route must not be half read).
+bool parse_path(std::string_view text, std::vector<Eigen::Vector2d>& path) {
+  path.clear();
+  std::vector<double> v;
+  std::size_t i = 0;
+  while (i < text.size()) {
+    while (i < text.size() && (text[i] == ' ' || text[i] == '\n' || text[i] == '\t')) ++i;
+    if (i == text.size()) break;
+    double x = 0;
+    const auto [p, ec] = std::from_chars(text.data() + i, text.data() + text.size(), x);
+    if (ec != std::errc() || !std::isfinite(x)) return false;
+    v.push_back(x);
+    i = static_cast<std::size_t>(p - text.data());
+  }
+  if (v.size() % 2 != 0) return false;
+  for (std::size_t k = 0; k < v.size(); k += 2) path.emplace_back(v[k], v[k + 1]);
+  return true;
+}
+
 }  // namespace
 
 std::map<std::string, std::string> MapMetadata::to_key_values() const {
@@ -58,6 +78,15 @@ std::map<std::string, std::string> MapMetadata::to_key_values() const {
   std::string captures;
   for (const auto& c : source_captures) captures += c + '\n';
   kv["source_captures"] = captures;
+  if (!taught_path.empty()) {
+    std::string path;
+    char buf[64];
+    for (const auto& p : taught_path) {
+      std::snprintf(buf, sizeof buf, "%.17g %.17g\n", p.x(), p.y());
+      path += buf;
+    }
+    kv["taught_path"] = path;
+  }
   for (const auto& [k, v] : extra) kv[std::string(kExtraPrefix) + k] = v;
   return kv;
 }
@@ -84,6 +113,8 @@ bool MapMetadata::from_key_values(const std::map<std::string, std::string>& kv, 
       b = e + 1;
     }
   }
+  if (const auto it = kv.find("taught_path"); it != kv.end() && !parse_path(it->second, m.taught_path))
+    return error = "metadata 'taught_path' is not pairs of finite numbers", false;
   for (const auto& [k, v] : kv) {
     if (std::find(std::begin(kNamed), std::end(kNamed), k) != std::end(kNamed)) continue;
     m.extra[k.starts_with(kExtraPrefix) ? k.substr(kExtraPrefix.size()) : k] = v;

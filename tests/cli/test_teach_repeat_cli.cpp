@@ -60,6 +60,11 @@ TEST_F(TeachRepeatCli, PrunedMapStillLocalisesTheRepeatAtItsOffset) {
   ASSERT_EQ(p.exit_code, 0) << p.err;
   const auto pj = json_of(p);
   EXPECT_LE(pj["nodes_after"].get<int>(), pj["nodes_before"].get<int>());
+  // The pruned map keeps the route as taught, every dense node's position, for cross-track.
+  const auto dense = json_of(run_tnr("inspect " + d() + "/dense.tnrmap --json"));
+  const auto pruned = json_of(run_tnr("inspect " + d() + "/pruned.tnrmap --json"));
+  EXPECT_EQ(dense["taught_path_points"].get<int>(), 0);
+  EXPECT_EQ(pruned["taught_path_points"].get<int>(), pj["nodes_before"].get<int>());
   auto r = run_tnr("repeat --map " + d() + "/pruned.tnrmap --lidar pcap://" + d() + "/repeat/lidar.pcap --base candump://" + d() +
                    "/repeat/base.candump --out " + d() + "/traj.csv --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;

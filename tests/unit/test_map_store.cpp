@@ -355,6 +355,23 @@ TEST(MapStore, MetadataKeyValuesAndRouteStats) {
   std::string error;
   ASSERT_TRUE(MapMetadata::from_key_values(kv, back, error)) << error;
   EXPECT_EQ(back.extra.at("from_a_newer_writer"), "kept");
+  EXPECT_TRUE(back.taught_path.empty());  // a dense map: its nodes are the route
+  EXPECT_EQ(kv.count("taught_path"), 0u);
+
+  // A pruned map's taught route: every double back bit for bit; a damaged one is refused.
+  m.taught_path = {{0.1, 1.0 / 3.0}, {-2.5e-7, 1234.5678901234567}, {3.0, -0.0}};
+  kv = m.to_key_values();
+  ASSERT_TRUE(MapMetadata::from_key_values(kv, back, error)) << error;
+  ASSERT_EQ(back.taught_path.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_TRUE(back.taught_path[i] == m.taught_path[i]) << i;
+  EXPECT_EQ(back.extra.count("taught_path"), 0u);
+  for (const char* bad : {"1 2\n3\n", "1 2\n3 x\n", "1 nan\n"}) {
+    kv["taught_path"] = bad;
+    EXPECT_FALSE(MapMetadata::from_key_values(kv, back, error)) << bad;
+    EXPECT_NE(error.find("taught_path"), std::string::npos);
+  }
+  kv = m.to_key_values();
+
   kv["extrinsic"] = "1 2 3";
   EXPECT_FALSE(MapMetadata::from_key_values(kv, back, error));
   EXPECT_NE(error.find("extrinsic"), std::string::npos);

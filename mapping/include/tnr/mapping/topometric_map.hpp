@@ -53,12 +53,18 @@ struct MapMetadata {
   std::string teach_date;        // ISO 8601, UTC, e.g. "2026-12-14T10:31:00Z"
   std::string tnr_version;       // the tnr that wrote the map
   std::vector<std::string> source_captures;  // the captures / live sources the teach pass read
+  // The taught route in the map frame (x, y of every dense node, in order), which a pruned map
+  // keeps although it drops most of the nodes: repeat's cross-track and along-track are offsets
+  // from the route the robot drove, not from the chords between the kept nodes (which cut every
+  // bend by up to metres). Empty in a dense map: there the nodes themselves are the route.
+  std::vector<Eigen::Vector2d> taught_path;
   std::map<std::string, std::string> extra;
 
   // The metadata as the store keeps it: one key/value pair per field ("sensor", "extrinsic"
   // (16 numbers, row-major, %.17g so it reads back bit-exact), "config.icp",
-  // "config.elevation", "teach_date", "tnr_version", "source_captures" (one per line), and
-  // "extra.KEY" for each extra entry).
+  // "config.elevation", "teach_date", "tnr_version", "source_captures" (one per line),
+  // "taught_path" ("x y" per line, %.17g; absent when empty) and "extra.KEY" for each extra
+  // entry).
   std::map<std::string, std::string> to_key_values() const;
   // The reverse; false (with `error`) when a named field does not parse. Unknown keys that
   // are not "extra.*" are kept in `extra` under their own name, so newer writers' keys survive.
