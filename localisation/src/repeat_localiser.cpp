@@ -8,6 +8,12 @@
 
 namespace tnr::loc {
 
+namespace {
+// How far along the route the next scan's foot point is sought from the last one: a robot at
+// 1 m/s dead-reckons 10 m in 10 s, longer than any lost spell a repeat survives.
+constexpr double kTrackWindowM = 10.0;
+}  // namespace
+
 std::string_view to_string(RepeatState s) noexcept {
   switch (s) {
     case RepeatState::Localised: return "localised";
@@ -165,7 +171,10 @@ RepeatStep RepeatLocaliser::on_scan(const fw::Scan& scan, const OdometryTrack& o
   }
   step.node_index = node_;
   step.node_id = map_.node_id(node_);
-  step.track = path_.locate(step.T_map_sensor.translation().head<2>());
+  // Near the last along-track (the robot set off from the taught start): where the route passes
+  // its own start again, the nearest segment overall can lie at its other end.
+  step.track = path_.locate_near(step.T_map_sensor.translation().head<2>(), along_track_, kTrackWindowM);
+  along_track_ = step.track.along_track;
   return step;
 }
 

@@ -1,5 +1,6 @@
 #include "tnr/localisation/taught_path.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -14,11 +15,28 @@ TaughtPath::TaughtPath(const std::vector<Eigen::Vector2d>& points) {
 }
 
 TrackCoordinates TaughtPath::locate(const Eigen::Vector2d& p) const noexcept {
+  if (points_.size() < 2) return {};
+  return locate_in(p, 0, points_.size() - 2);
+}
+
+TrackCoordinates TaughtPath::locate_near(const Eigen::Vector2d& p, double near, double window) const noexcept {
+  if (points_.size() < 2) return {};
+  // Segments [first, last] overlap [near - window, near + window] (cumulative_ is sorted).
+  const auto lo = std::upper_bound(cumulative_.begin(), cumulative_.end(), near - window);
+  const auto hi = std::lower_bound(cumulative_.begin(), cumulative_.end(), near + window);
+  const std::size_t n_seg = points_.size() - 1;
+  std::size_t first = lo == cumulative_.begin() ? 0 : static_cast<std::size_t>(lo - cumulative_.begin()) - 1;
+  std::size_t last = static_cast<std::size_t>(hi - cumulative_.begin());
+  first = std::min(first, n_seg - 1);
+  last = std::clamp(last, first + 1, n_seg) - 1;
+  return locate_in(p, first, last);
+}
+
+TrackCoordinates TaughtPath::locate_in(const Eigen::Vector2d& p, std::size_t first, std::size_t last_seg) const noexcept {
   TrackCoordinates best;
-  if (points_.size() < 2) return best;
   double best_d2 = std::numeric_limits<double>::infinity();
   const std::size_t last = points_.size() - 2;
-  for (std::size_t i = 0; i <= last; ++i) {
+  for (std::size_t i = first; i <= last_seg; ++i) {
     const Eigen::Vector2d a = points_[i], d = points_[i + 1] - points_[i];
     const double len2 = d.squaredNorm();
     double f = (p - a).dot(d) / len2;

@@ -111,4 +111,32 @@ TEST(TaughtPath, SignedCrossTrackIsPositiveLeftAndAlongTrackIsArcLength) {
   EXPECT_NEAR(c.along_track, -1.0, 1e-12);
 }
 
+TEST(TaughtPath, ARouteBackPastItsStartIsFollowedNotJumpedAcross) {
+  // A square loop (10 m a side, anticlockwise) that ends 0.6 m short of its start: near the
+  // start, the last leg (x = 0, extended past its end) is nearer than the first.
+  const tnr::loc::TaughtPath path({{0, 0}, {10, 0}, {10, 10}, {0, 10}, {0, 0.6}});
+  const Eigen::Vector2d start_left(0.3, 0.5);  // 0.5 m left of the first leg, 0.3 m along
+  const auto global = path.locate(start_left);
+  EXPECT_GT(global.along_track, 39.0);  // what a nearest-segment search says: the route's end
+  const auto near = path.locate_near(start_left, 0.0, 10.0);
+  EXPECT_NEAR(near.along_track, 0.3, 1e-12);
+  EXPECT_NEAR(near.cross_track, 0.5, 1e-12);
+  EXPECT_EQ(near.segment, 0u);
+  // A robot 0.5 m inside the loop the whole way round: followed from its last along-track, the
+  // offset stays 0.5 m left and the along-track only grows, up to the end.
+  const std::vector<Eigen::Vector2d> drive = {{0.3, 0.5}, {5, 0.5}, {9.5, 0.5}, {9.5, 5}, {9.5, 9.5},
+                                              {5, 9.5}, {0.5, 9.5}, {0.5, 5}, {0.5, 1.2}, {0.5, 0.9}};
+  double along = 0;
+  for (const auto& p : drive) {
+    const auto c = path.locate_near(p, along, 10.0);
+    EXPECT_NEAR(c.cross_track, 0.5, 1e-9) << p.transpose();
+    EXPECT_GE(c.along_track, along - 1e-9) << p.transpose();
+    along = c.along_track;
+  }
+  EXPECT_GT(along, 38.0);
+  // Windows at and beyond the ends still hold a segment.
+  EXPECT_EQ(path.locate_near({-5, 0}, -100.0, 1.0).segment, 0u);
+  EXPECT_EQ(path.locate_near({0, 0.2}, 1000.0, 1.0).segment, 3u);
+}
+
 }  // namespace

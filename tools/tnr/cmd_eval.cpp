@@ -103,8 +103,14 @@ int run_eval(const EvalOptions& o) {
 
   std::size_t localised = 0, wrong = 0, lost = 0;
   double pos_sum = 0, pos_max = 0, map_sum = 0, map_max = 0, yaw_sum = 0, yaw_max = 0, ct_sum = 0, ct_max = 0, true_ct_sum = 0;
+  double true_along = 0;
   for (const TrajRow& r : traj) {
     if (r.state == "lost") ++lost;
+    const Eigen::Isometry3d tru = truth.base_at(r.t) * base_from_sensor;
+    // The true track, followed along the route row by row (time order) as repeat follows it: a
+    // route back past its start is nearest to the wrong end there.
+    const loc::TrackCoordinates true_track = path.locate_near(tru.translation().head<2>(), true_along, 10.0);
+    true_along = true_track.along_track;
     if (!r.localised) continue;
     const mapping::NodeInfo* n = reader.find(r.node);
     if (!n) return fail(name, kExitUsage, o.traj + ": node " + std::to_string(r.node) + " is not in " + o.map);
@@ -112,7 +118,6 @@ int run_eval(const EvalOptions& o) {
     // frame of the node's true teach pose. (The map frame itself drifts along the route with
     // teach's odometry, as every teach-and-repeat map does: that is reported separately.)
     const Eigen::Isometry3d est_rel = extrinsic_transform({r.x, r.y, r.z, r.roll, r.pitch, r.yaw});
-    const Eigen::Isometry3d tru = truth.base_at(r.t) * base_from_sensor;
     const Eigen::Isometry3d tru_rel = (teach_truth.base_at(n->time_s) * base_from_sensor).inverse() * tru;
     const double e_pos = (est_rel.translation() - tru_rel.translation()).head<2>().norm();
     const Eigen::Matrix3d dR = tru_rel.linear().transpose() * est_rel.linear();
@@ -121,7 +126,7 @@ int run_eval(const EvalOptions& o) {
     map_sum += e_map;
     map_max = std::max(map_max, e_map);
     const double e_yaw = std::abs(std::atan2(dR(1, 0), dR(0, 0)));
-    const double true_ct = path.locate(tru.translation().head<2>()).cross_track;
+    const double true_ct = true_track.cross_track;
     const double e_ct = std::abs(r.cross_track - true_ct);
     ++localised;
     wrong += e_pos > o.max_error;

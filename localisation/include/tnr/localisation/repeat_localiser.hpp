@@ -97,6 +97,7 @@ class RepeatLocaliser {
   Eigen::Isometry3d base_from_sensor_;
   LocalMapSource& map_;
   TaughtPath path_;
+  double along_track_ = 0;  // the last one reported: the next is sought near it (locate_near)
   LocalMapBuilder builder_;
   IcpTarget target_;
   Icp icp_;

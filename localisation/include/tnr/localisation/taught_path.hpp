@@ -26,8 +26,14 @@ class TaughtPath {
   // The nearest foot point over all segments (ends clamp: beyond the ends, along-track is
   // clamped and cross-track is the signed distance to the end segment's line).
   TrackCoordinates locate(const Eigen::Vector2d& p) const noexcept;
+  // The same, over the segments within `window` metres of along-track `near` only. A route that
+  // comes back past its own start (a loop, an out-and-back) is nearest to the wrong end there;
+  // a robot that follows it calls this with its last along-track, so the foot point moves along
+  // the route instead of jumping across it. The ends clamp as in locate() (they are the path's).
+  TrackCoordinates locate_near(const Eigen::Vector2d& p, double near, double window) const noexcept;
 
  private:
+  TrackCoordinates locate_in(const Eigen::Vector2d& p, std::size_t first, std::size_t last) const noexcept;
   std::vector<Eigen::Vector2d> points_;
   std::vector<double> cumulative_;
 };
