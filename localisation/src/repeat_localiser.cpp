@@ -144,13 +144,17 @@ RepeatStep RepeatLocaliser::on_scan(const fw::Scan& scan, const OdometryTrack& o
     // Never localised yet: stay at the start, do not dead-reckon from a guess.
     T_node_last_ = Eigen::Isometry3d::Identity();
   }
-  // Node switching: once the robot has passed the next node (its position projects beyond the
-  // next node along the edge), that node is the one behind it.
+  // Node switching: once the robot has passed the next node (its position lies beyond the next
+  // node along the direction the robot faced there when taught), that node is the one behind
+  // it. The node's own heading, not the chord from the current node: teach also makes a node
+  // for a turn of 5 deg (pitching onto a ramp included), a few centimetres after the last one,
+  // and the chord between two such nodes points anywhere (the underpass: sideways, and the
+  // robot never "passed" the next node again).
   while (node_ + 1 < map_.node_count()) {
     const Eigen::Vector3d here = step.T_map_sensor.translation();
-    const Eigen::Vector3d a = map_.node_pose(node_).translation(), b = map_.node_pose(node_ + 1).translation();
-    const Eigen::Vector2d d = (b - a).head<2>();
-    if (d.squaredNorm() < 1e-9 || (here - b).head<2>().dot(d) < 0) break;
+    const Eigen::Isometry3d T_map_next = map_.node_pose(node_ + 1);
+    const Eigen::Vector2d forward = (T_map_next.linear() * base_from_sensor_.linear().transpose()).col(0).head<2>();
+    if (forward.squaredNorm() < 1e-9 || (here - T_map_next.translation()).head<2>().dot(forward) < 0) break;
     const Eigen::Isometry3d T_map_node_old = map_.node_pose(node_);
     std::string_view error;
     const PrefetchStatus ps = prefetcher_->take(node_ + 1, target_, config_.wait_for_next_node, error);

@@ -141,6 +141,47 @@ TEST_F(TeachRepeat, RepeatLocalisesAtTheOffsetSwitchesNodesAndDoesNotAllocatePer
   EXPECT_EQ(allocations, 0u) << "over " << n << " scans, " << switches << " of them switching nodes";
 }
 
+// Teach also makes a node for 5 deg of turn (pitching onto a ramp included), so a node can
+// follow the last one by a few centimetres; the chord between the two then points anywhere.
+// Here a twin of node 3 sits 3 cm to its right and 5 mm behind it (an ICP correction can step
+// a pose back by millimetres), with the same heading and the same local map seen from there:
+// the robot must still pass it and go on switching to the end of the route. (Judged by the
+// chord, which points right and back, the twin lay "ahead" forever: the robot stayed on node 3.)
+TEST_F(TeachRepeat, ANodeCentimetresAfterTheLastIsStillPassed) {
+  MemoryMap map = teach_map();
+  const std::size_t i = 3;
+  ASSERT_GT(map.poses.size(), i + 5);
+  Eigen::Isometry3d twin = map.poses[i];
+  twin.translation() += map.poses[i].linear() * Eigen::Vector3d(-0.005, -0.03, 0.0);
+  const Eigen::Isometry3f twin_from_node = (twin.inverse() * map.poses[i]).cast<float>();
+  mapping::FeatureCloud cloud(map.clouds[i].capacity());
+  for (std::size_t k = 0; k < map.clouds[i].size(); ++k)
+    cloud.push(twin_from_node * map.clouds[i].points()[k], map.clouds[i].classes()[k], map.clouds[i].variances()[k]);
+  map.poses.insert(map.poses.begin() + static_cast<std::ptrdiff_t>(i + 1), twin);
+  map.clouds.insert(map.clouds.begin() + static_cast<std::ptrdiff_t>(i + 1), std::move(cloud));
+  map.times.insert(map.times.begin() + static_cast<std::ptrdiff_t>(i + 1), map.times[i] + 0.05);
+
+  const auto& s = *settings_;
+  loc::RepeatConfig rc = s.repeat;
+  rc.wait_for_next_node = true;
+  loc::RepeatLocaliser rep(rc, s.icp.icp, s.local_map, s.elevation, base_from_sensor(), 140000, map,
+                           loc::TaughtPath(map.path()));
+  std::string error;
+  ASSERT_TRUE(rep.start(error)) << error;
+  loc::OdometryTrack track(s.odometry_buffer);
+  std::size_t next = 0, localised = 0, last_node = 0;
+  for (const auto& scan : repeat_->scans) {
+    feed(*repeat_, next, scan->info().end_time_s, track);
+    const loc::RepeatStep step = rep.on_scan(*scan, track);
+    localised += step.localised;
+    last_node = step.node_index;
+  }
+  const std::size_t n = repeat_->scans.size();
+  EXPECT_GE(localised, n - 2) << "of " << n;
+  EXPECT_GT(last_node, i + 2);
+  EXPECT_GE(last_node + 3, map.poses.size());  // switched all the way along the route
+}
+
 TEST_F(TeachRepeat, AStartOutsideTheAcquisitionEllipsoidIsLostNotBelieved) {
   MemoryMap map = teach_map();
   std::vector<Eigen::Vector2d> path;
