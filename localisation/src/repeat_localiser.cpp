@@ -8,12 +8,6 @@
 
 namespace tnr::loc {
 
-namespace {
-// How far along the route the next scan's foot point is sought from the last one: a robot at
-// 1 m/s dead-reckons 10 m in 10 s, longer than any lost spell a repeat survives.
-constexpr double kTrackWindowM = 10.0;
-}  // namespace
-
 std::string_view to_string(RepeatState s) noexcept {
   switch (s) {
     case RepeatState::Localised: return "localised";
@@ -51,6 +45,7 @@ bool RepeatLocaliser::start(std::string& error) {
     return false;
   }
   node_ = 0;
+  along_track_ = 0;  // the robot sets off from the taught start
   if (map_.node_count() > 1) prefetcher_->request(1);
   started_ = true;
   return true;
@@ -177,7 +172,7 @@ RepeatStep RepeatLocaliser::on_scan(const fw::Scan& scan, const OdometryTrack& o
   step.node_id = map_.node_id(node_);
   // Near the last along-track (the robot set off from the taught start): where the route passes
   // its own start again, the nearest segment overall can lie at its other end.
-  step.track = path_.locate_near(step.T_map_sensor.translation().head<2>(), along_track_, kTrackWindowM);
+  step.track = path_.locate_near(step.T_map_sensor.translation().head<2>(), along_track_);
   along_track_ = step.track.along_track;
   return step;
 }

@@ -257,4 +257,12 @@ MapStatus read_map(const std::filesystem::path& path, TopometricMap& map) {
   return {};
 }
 
+std::vector<Eigen::Vector2d> taught_route(const MapReader& reader) {
+  if (!reader.metadata().taught_path.empty()) return reader.metadata().taught_path;
+  std::vector<Eigen::Vector2d> xy;
+  xy.reserve(reader.nodes().size());
+  for (const NodeInfo& n : reader.nodes()) xy.push_back(n.pose.translation().head<2>());
+  return xy;
+}
+
 }  // namespace tnr::mapping

@@ -29,38 +29,34 @@ std::string format_matrix(const Eigen::Matrix4d& T) {
   return s;
 }
 
-bool parse_matrix(std::string_view text, Eigen::Matrix4d& T) {
-  int k = 0;
+// Whitespace-separated finite numbers; false on anything else (a field must not be half read).
+bool parse_numbers(std::string_view text, std::vector<double>& out) {
+  out.clear();
   std::size_t i = 0;
   while (i < text.size()) {
     while (i < text.size() && (text[i] == ' ' || text[i] == '\n' || text[i] == '\t')) ++i;
     if (i == text.size()) break;
-    if (k == 16) return false;
     double v = 0;
     const auto [p, ec] = std::from_chars(text.data() + i, text.data() + text.size(), v);
-    if (ec != std::errc()) return false;
-    T(k / 4, k % 4) = v;
-    ++k;
+    if (ec != std::errc() || !std::isfinite(v)) return false;
+    out.push_back(v);
     i = static_cast<std::size_t>(p - text.data());
   }
-  return k == 16;
+  return true;
 }
 
-// "x y" per line; false on anything else (a route must not be half read).
-bool parse_path(std::string_view text, std::vector<Eigen::Vector2d>& path) {
-  path.clear();
+bool parse_matrix(std::string_view text, Eigen::Matrix4d& T) {
   std::vector<double> v;
-  std::size_t i = 0;
-  while (i < text.size()) {
-    while (i < text.size() && (text[i] == ' ' || text[i] == '\n' || text[i] == '\t')) ++i;
-    if (i == text.size()) break;
-    double x = 0;
-    const auto [p, ec] = std::from_chars(text.data() + i, text.data() + text.size(), x);
-    if (ec != std::errc() || !std::isfinite(x)) return false;
-    v.push_back(x);
-    i = static_cast<std::size_t>(p - text.data());
-  }
-  if (v.size() % 2 != 0) return false;
+  if (!parse_numbers(text, v) || v.size() != 16) return false;
+  for (int k = 0; k < 16; ++k) T(k / 4, k % 4) = v[static_cast<std::size_t>(k)];
+  return true;
+}
+
+// "x y" per line.
+bool parse_path(std::string_view text, std::vector<Eigen::Vector2d>& path) {
+  std::vector<double> v;
+  if (!parse_numbers(text, v) || v.size() % 2 != 0) return false;
+  path.clear();
   for (std::size_t k = 0; k < v.size(); k += 2) path.emplace_back(v[k], v[k + 1]);
   return true;
 }

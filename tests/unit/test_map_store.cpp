@@ -375,6 +375,8 @@ TEST(MapStore, MetadataKeyValuesAndRouteStats) {
   kv["extrinsic"] = "1 2 3";
   EXPECT_FALSE(MapMetadata::from_key_values(kv, back, error));
   EXPECT_NE(error.find("extrinsic"), std::string::npos);
+  kv["extrinsic"] = "1 0 0 0 0 1 0 0 0 0 1 0 0 0 0 nan";  // 16 numbers, one not finite
+  EXPECT_FALSE(MapMetadata::from_key_values(kv, back, error));
 
   std::vector<MapEdge> edges(3);
   edges[0].T_from_to.translation() = Eigen::Vector3d(0.2, 0, 0);

@@ -47,6 +47,23 @@ class TeachRepeat : public ::testing::Test {
   static void feed(const Pass& p, std::size_t& next, double t, loc::OdometryTrack& track) {
     test::feed_truth(p, next, t, track);
   }
+  // Replays the repeat pass through a RepeatLocaliser on `map` (started here; false when it
+  // would not start), handing each scan's step to `on_step`.
+  template <class OnStep>
+  static bool replay_repeat(MemoryMap& map, const loc::RepeatConfig& rc, OnStep on_step) {
+    const auto& s = *settings_;
+    loc::RepeatLocaliser rep(rc, s.icp.icp, s.local_map, s.elevation, base_from_sensor(), 140000, map,
+                             loc::TaughtPath(map.path()));
+    std::string error;
+    if (!rep.start(error)) return false;
+    loc::OdometryTrack track(s.odometry_buffer);
+    std::size_t next = 0;
+    for (const auto& scan : repeat_->scans) {
+      feed(*repeat_, next, scan->info().end_time_s, track);
+      on_step(rep.on_scan(*scan, track));
+    }
+    return true;
+  }
   static MemoryMap teach_map(std::vector<loc::TeachStep>* steps = nullptr, std::uint64_t* allocations = nullptr) {
     const auto& s = *settings_;
     loc::TeachMapper teach(s.teach, s.icp.icp, s.local_map, s.elevation, base_from_sensor(), 140000);
@@ -161,21 +178,13 @@ TEST_F(TeachRepeat, ANodeCentimetresAfterTheLastIsStillPassed) {
   map.clouds.insert(map.clouds.begin() + static_cast<std::ptrdiff_t>(i + 1), std::move(cloud));
   map.times.insert(map.times.begin() + static_cast<std::ptrdiff_t>(i + 1), map.times[i] + 0.05);
 
-  const auto& s = *settings_;
-  loc::RepeatConfig rc = s.repeat;
+  loc::RepeatConfig rc = settings_->repeat;
   rc.wait_for_next_node = true;
-  loc::RepeatLocaliser rep(rc, s.icp.icp, s.local_map, s.elevation, base_from_sensor(), 140000, map,
-                           loc::TaughtPath(map.path()));
-  std::string error;
-  ASSERT_TRUE(rep.start(error)) << error;
-  loc::OdometryTrack track(s.odometry_buffer);
-  std::size_t next = 0, localised = 0, last_node = 0;
-  for (const auto& scan : repeat_->scans) {
-    feed(*repeat_, next, scan->info().end_time_s, track);
-    const loc::RepeatStep step = rep.on_scan(*scan, track);
+  std::size_t localised = 0, last_node = 0;
+  ASSERT_TRUE(replay_repeat(map, rc, [&](const loc::RepeatStep& step) {
     localised += step.localised;
     last_node = step.node_index;
-  }
+  }));
   const std::size_t n = repeat_->scans.size();
   EXPECT_GE(localised, n - 2) << "of " << n;
   EXPECT_GT(last_node, i + 2);
@@ -184,23 +193,13 @@ TEST_F(TeachRepeat, ANodeCentimetresAfterTheLastIsStillPassed) {
 
 TEST_F(TeachRepeat, AStartOutsideTheAcquisitionEllipsoidIsLostNotBelieved) {
   MemoryMap map = teach_map();
-  std::vector<Eigen::Vector2d> path;
-  for (const auto& p : map.poses) path.push_back(p.translation().head<2>());
-  const auto& s = *settings_;
-  loc::RepeatConfig rc = s.repeat;
+  loc::RepeatConfig rc = settings_->repeat;
   rc.acquire_y_m = 0.2;  // the repeat pass starts 0.4 m to the left: outside a 0.2 m ellipsoid
-  loc::RepeatLocaliser rep(rc, s.icp.icp, s.local_map, s.elevation, base_from_sensor(), 140000, map,
-                           loc::TaughtPath(path));
-  std::string error;
-  ASSERT_TRUE(rep.start(error)) << error;
-  loc::OdometryTrack track(s.odometry_buffer);
-  std::size_t next = 0, localised = 0, lost = 0;
-  for (const auto& scan : repeat_->scans) {
-    feed(*repeat_, next, scan->info().end_time_s, track);
-    const loc::RepeatStep step = rep.on_scan(*scan, track);
+  std::size_t localised = 0, lost = 0;
+  ASSERT_TRUE(replay_repeat(map, rc, [&](const loc::RepeatStep& step) {
     localised += step.localised;
     lost += step.state == loc::RepeatState::Lost;
-  }
+  }));
   EXPECT_EQ(localised, 0u);
   EXPECT_EQ(lost, repeat_->scans.size());
 }

@@ -109,7 +109,7 @@ int run_eval(const EvalOptions& o) {
     const Eigen::Isometry3d tru = truth.base_at(r.t) * base_from_sensor;
     // The true track, followed along the route row by row (time order) as repeat follows it: a
     // route back past its start is nearest to the wrong end there.
-    const loc::TrackCoordinates true_track = path.locate_near(tru.translation().head<2>(), true_along, 10.0);
+    const loc::TrackCoordinates true_track = path.locate_near(tru.translation().head<2>(), true_along);
     true_along = true_track.along_track;
     if (!r.localised) continue;
     const mapping::NodeInfo* n = reader.find(r.node);

@@ -213,9 +213,8 @@ int run_prune(PruneOptions& o) {
 
     // The pruned map: the metadata kept, the parameters and the node ids recorded.
     mapping::MapMetadata meta = dense.reader.metadata();
-    // The route as taught: a map pruned again keeps the path it was given, a dense one gives
-    // its nodes' positions.
-    if (meta.taught_path.empty()) meta.taught_path = node_positions(dense.reader);
+    // The route as taught (a map pruned again keeps the one it was given), for repeat's track.
+    meta.taught_path = mapping::taught_route(dense.reader);
     const auto put = [&](const std::string& k, const std::string& v) { meta.extra["prune." + k] = v; };
     const auto num = [](double v) { return prune_plot::fmt("%.17g", v); };
     put("source_map", o.map);

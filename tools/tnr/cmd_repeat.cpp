@@ -71,14 +71,10 @@ int run_repeat(const RepeatOptions& o) {
   Eigen::Isometry3d base_from_sensor;
   base_from_sensor.matrix() = reader.metadata().extrinsic;
 
-  // The route as taught (a pruned map keeps it); a dense map's nodes are the route itself.
-  std::vector<Eigen::Vector2d> path_points = reader.metadata().taught_path;
-  if (path_points.empty())
-    for (const mapping::NodeInfo& n : reader.nodes()) path_points.push_back(n.pose.translation().head<2>());
   StoreMapSource source(reader);
   const std::size_t capacity = drivers::scan_capacity_for(lidar.assembler);
   loc::RepeatLocaliser localiser(s.repeat, s.icp.icp, s.local_map, s.elevation, base_from_sensor, capacity, source,
-                                 loc::TaughtPath(path_points));
+                                 loc::TaughtPath(mapping::taught_route(reader)));
   std::string error;
   if (!localiser.start(error)) return fail(name, kExitUsage, o.map + ": " + error);
 

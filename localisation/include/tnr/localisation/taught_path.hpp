@@ -30,7 +30,10 @@ class TaughtPath {
   // comes back past its own start (a loop, an out-and-back) is nearest to the wrong end there;
   // a robot that follows it calls this with its last along-track, so the foot point moves along
   // the route instead of jumping across it. The ends clamp as in locate() (they are the path's).
-  TrackCoordinates locate_near(const Eigen::Vector2d& p, double near, double window) const noexcept;
+  TrackCoordinates locate_near(const Eigen::Vector2d& p, double near, double window = kFollowWindowM) const noexcept;
+  // How far along the route a follower looks from its last along-track: a robot at 1 m/s
+  // dead-reckons 10 m in 10 s, longer than any lost spell a repeat survives.
+  static constexpr double kFollowWindowM = 10.0;
 
  private:
   TrackCoordinates locate_in(const Eigen::Vector2d& p, std::size_t first, std::size_t last) const noexcept;

@@ -100,6 +100,10 @@ class MapReader {
   std::unique_ptr<Impl> impl_;
 };
 
+// The route as taught, in the map frame: a pruned map's `metadata().taught_path`, or, for a
+// dense map (none stored), its nodes' positions, which are the route there.
+std::vector<Eigen::Vector2d> taught_route(const MapReader& reader);
+
 // Whole-map conveniences built on the two classes above.
 MapStatus write_map(const std::filesystem::path& path, const TopometricMap& map);
 MapStatus read_map(const std::filesystem::path& path, TopometricMap& map);
