@@ -53,6 +53,12 @@ localises:                 # seed 000, Section III-A
   theta: 0.18
   eps_pos: 0.2             # eq. (8)
   eps_angle: 0.09
+  # Not the seed's: a sample whose ICP keeps fewer pairs than this fails as well (0: eq. 8
+  # alone). Repeat refuses an ICP under 0.8 (teach_repeat.yaml repeat.min_inlier_ratio), and a
+  # repeat pass 0.5 m off the path keeps 0.02-0.05 fewer pairs than the teach scans LOCALISES
+  # tests at the same distance from the node (docs/prune.md): without it, open ground keeps
+  # references 10-18 m apart that repeat then refuses.
+  min_inlier_ratio: 0.85
   samples: 25              # P
   threads: 1               # > 1: the P ICPs in parallel
   seed: 1

@@ -20,7 +20,8 @@ repeat:
   min_inlier_ratio: 0.8    # acceptance test of each scan's ICP: a wrong minimum keeps ~0.6, a right one ~0.98
   max_residual: 0.25       # RMS of the kept pairs (within the ICP gate of icp.yaml)
   max_jump: 0.3            # from the odometry prior while tracking
-  max_jump_deg: 5.7
+  max_jump_deg: 5.7        # in heading
+  max_jump_tilt_deg: 20.0  # in pitch and roll: odometry does not see them (a ramp tips the robot at once)
   lost_after_s: 0.5        # rejected this long: lost (DESIGN.md watchdog)
   reacquire_scans: 3       # accepted scans in a row to leave the lost state
   # Initial acquisition (and re-acquisition) accepts corrections inside the ellipsoid the map

@@ -90,9 +90,10 @@ LocalisesResult Localises::run(const IcpTarget& z_k, const mapping::FeatureCloud
     s.status = r.status;
     s.e_t = eq6_translation_error(M);
     s.e_r = eq7_rotation_error(M);
+    s.inlier_ratio = r.inlier_ratio;
     // A run that stopped without a usable answer fails the sample whatever its pose.
     const bool usable = r.status == IcpStatus::Converged || r.status == IcpStatus::MaxIterations;
-    s.ok = usable && eq8_sample_ok(s.e_t, s.e_r, config_);
+    s.ok = usable && eq8_sample_ok(s.e_t, s.e_r, config_) && s.inlier_ratio >= config_.min_inlier_ratio;
     s.ran = true;
   };
   if (config_.threads <= 1 || P <= 1) {
@@ -121,6 +122,7 @@ LocalisesResult Localises::run(const IcpTarget& z_k, const mapping::FeatureCloud
     out.localises = out.localises && s.ok;
     out.max_e_t = std::max(out.max_e_t, s.e_t);
     out.max_e_r = std::max(out.max_e_r, s.e_r);
+    out.min_inlier_ratio = std::min(out.min_inlier_ratio, s.inlier_ratio);
   }
   return out;
 }

@@ -56,6 +56,7 @@ PairVerdict LocalisesPairTester::test(std::size_t l) {
   v.localises = r.localises;
   v.max_e_t = r.max_e_t;
   v.max_e_r = r.max_e_r;
+  v.min_inlier_ratio = r.min_inlier_ratio;
   v.icp_calls = r.icp_calls;
   return v;
 }

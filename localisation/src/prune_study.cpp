@@ -49,6 +49,8 @@ std::vector<StudySample> study_error_vs_distance(std::span<const RelativeEdge> d
       s.status = res.status;
       s.e_t = eq6_translation_error(M);  // eq. (6)
       s.e_r = eq7_rotation_error(M);     // eq. (7)
+      s.inlier_ratio = res.inlier_ratio;
+      s.residual = res.residual;
     }
   };
   tbb::task_arena arena(std::max(1, config.threads));

@@ -111,7 +111,8 @@ RepeatStep RepeatLocaliser::on_scan(const fw::Scan& scan, const OdometryTrack& o
     } else if (r.residual > config_.max_residual_m) {
       reject("residual above the maximum");
     } else if (acquiring_ ? !within_acquire(jump)
-                          : (translation_of(jump) > config_.max_jump_m || rotation_angle_of(jump) > config_.max_jump_rad)) {
+                          : (translation_of(jump) > config_.max_jump_m || heading_angle_of(jump) > config_.max_jump_rad ||
+                             tilt_angle_of(jump) > config_.max_jump_tilt_rad)) {
       reject("jump from the prior too large");
     } else {
       ++accepted_in_row_;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "tnr/localisation/deskew.hpp"
 
@@ -22,6 +23,15 @@ std::string_view to_string(TeachEvent e) noexcept {
 double translation_of(const Eigen::Isometry3d& T) noexcept { return T.translation().norm(); }
 double rotation_angle_of(const Eigen::Isometry3d& T) noexcept {
   return Eigen::AngleAxisd(T.linear()).angle();
+}
+double heading_angle_of(const Eigen::Isometry3d& T) noexcept {
+  const Eigen::Quaterniond q(T.linear());
+  // The twist about z of q = twist * swing: its angle is 2 atan2(q_z, q_w).
+  const double a = std::abs(2.0 * std::atan2(q.z(), q.w()));
+  return a > std::numbers::pi ? 2.0 * std::numbers::pi - a : a;
+}
+double tilt_angle_of(const Eigen::Isometry3d& T) noexcept {
+  return std::acos(std::clamp(T.linear()(2, 2), -1.0, 1.0));
 }
 
 Eigen::Isometry3d odometry_delta(const OdometryTrack& odometry, const Eigen::Isometry3d& base_from_sensor, double t0,

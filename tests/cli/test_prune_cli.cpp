@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "../unit/prune_sim_map.hpp"
@@ -99,11 +100,46 @@ TEST_F(PruneCli, JsonReportPlotAndThePrunedMap) {
   const auto& p0 = rep["pairs"][0];
   EXPECT_EQ(p0["k"], 100);
   EXPECT_EQ(p0["l"], 101);
-  for (const char* key : {"localises", "max_e_t", "max_e_r", "icp_calls"}) EXPECT_TRUE(p0.contains(key)) << key;
+  for (const char* key : {"localises", "max_e_t", "max_e_r", "min_inlier_ratio", "icp_calls"})
+    EXPECT_TRUE(p0.contains(key)) << key;
   EXPECT_EQ(rep["kept_ids"], j["kept_ids"]);
+  // The shipped icp.yaml's minimum inlier ratio: recorded, and no localising pair below it.
+  EXPECT_EQ(pruned.metadata.extra.at("prune.min_inlier_ratio"), "0.84999999999999998");
+  EXPECT_EQ(j["parameters"]["min_inlier_ratio"], 0.85);
+  for (const auto& p : rep["pairs"])
+    if (p["localises"].get<bool>()) {
+      EXPECT_GE(p["min_inlier_ratio"].get<double>(), 0.85) << p.dump();
+    }
   const auto png = test::read_bytes(plot);
   ASSERT_GT(png.size(), 8u);
   EXPECT_EQ(png[1], 'P');
+}
+
+// --min-inlier-ratio makes LOCALISES stricter, never looser: with 0 (the seed's eq. 8 alone)
+// some pair localises below 0.99, and with 0.99 none does and no fewer nodes are kept.
+TEST_F(PruneCli, MinInlierRatioFailsPairsRepeatWouldRefuse) {
+  const auto run = [&](const char* ratio, const char* name) {
+    const auto report = *dir_ / (std::string(name) + ".json");
+    const auto r = test::run_tnr("prune " + dense() + " -o " + (*dir_ / (std::string(name) + ".tnrmap")).string() +
+                                 " --samples 4 --max-reach 6 --threads 2 --json --min-inlier-ratio " + ratio +
+                                 " --report " + report.string());
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return std::make_pair(nlohmann::json::parse(r.out), nlohmann::json::parse(test::read_text(report)));
+  };
+  const auto [loose, loose_report] = run("0", "loose");
+  const auto [strict, strict_report] = run("0.99", "strict");
+  EXPECT_EQ(loose["parameters"]["min_inlier_ratio"], 0.0);
+  EXPECT_EQ(strict["parameters"]["min_inlier_ratio"], 0.99);
+  std::size_t below = 0;
+  for (const auto& p : loose_report["pairs"])
+    below += p["localises"].get<bool>() && p["min_inlier_ratio"].get<double>() < 0.99;
+  EXPECT_GT(below, 0u);
+  for (const auto& p : strict_report["pairs"])
+    if (p["localises"].get<bool>()) {
+      EXPECT_GE(p["min_inlier_ratio"].get<double>(), 0.99) << p.dump();
+    }
+  EXPECT_GE(strict["nodes_after"].get<int>(), loose["nodes_after"].get<int>());
+  EXPECT_EQ(test::run_tnr("prune " + dense() + " -o x.tnrmap --min-inlier-ratio 1.5").exit_code, 2);
 }
 
 TEST_F(PruneCli, StudyWritesFig6Csv) {
@@ -112,7 +148,19 @@ TEST_F(PruneCli, StudyWritesFig6Csv) {
                                csv.string() + " --plot " + plot.string());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string text = test::read_text(csv);
-  EXPECT_EQ(text.substr(0, text.find('\n')), "reference_id,node_id,distance_m,repeat,status,e_t_m,e_r_rad");
+  EXPECT_EQ(text.substr(0, text.find('\n')), "reference_id,node_id,distance_m,repeat,status,e_t_m,e_r_rad,inlier_ratio,residual_m");
+  // Every row's inlier ratio is a share, and the nearest pair keeps nearly all its points.
+  std::istringstream rows(text.substr(text.find('\n') + 1));
+  std::string row;
+  while (std::getline(rows, row)) {
+    const auto last = row.rfind(','), before = row.rfind(',', last - 1);
+    const double inlier = std::stod(row.substr(before + 1, last - before - 1));
+    EXPECT_GT(inlier, 0.0) << row;
+    EXPECT_LE(inlier, 1.0) << row;
+    if (row.rfind("103,104,", 0) == 0) {
+      EXPECT_GT(inlier, 0.8) << row;
+    }
+  }
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1 + 4 * 3);
   EXPECT_NE(text.find("\n103,104,0.2"), std::string::npos);
   EXPECT_GT(test::read_bytes(plot).size(), 8u);

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "test_support.hpp"
@@ -73,10 +75,35 @@ TEST_F(TeachRepeatCli, PrunedMapStillLocalisesTheRepeatAtItsOffset) {
   const std::string traj = tnr::test::read_text(dir_->path() / "traj.csv");
   EXPECT_EQ(traj.rfind("t,node,localised,x,y,z,roll,pitch,yaw,cross_track,along_track", 0), 0u);
   auto e = run_tnr("eval --traj " + d() + "/traj.csv --map " + d() + "/pruned.tnrmap --truth " + d() +
-                   "/repeat/groundtruth.csv --teach-truth " + d() + "/teach/groundtruth.csv --json");
+                   "/repeat/groundtruth.csv --teach-truth " + d() + "/teach/groundtruth.csv --json --rows " + d() +
+                   "/rows.csv");
   ASSERT_EQ(e.exit_code, 0) << e.err;
   const auto ej = json_of(e);
   EXPECT_NEAR(ej["true_cross_track_mean_m"].get<double>(), 0.5, 0.05);
+  // --rows: one row per TRAJ.csv row, whose errors the summary's are made of.
+  {
+    std::istringstream rows(tnr::test::read_text(dir_->path() / "rows.csv"));
+    std::string line;
+    std::getline(rows, line);
+    EXPECT_EQ(line.rfind("t,node,localised,position_error_m,yaw_error_rad,cross_track_error_m,true_cross_track_m", 0), 0u);
+    int n = 0, localised = 0;
+    double pos_max = 0, ct_max = 0;
+    while (std::getline(rows, line)) {
+      ++n;
+      double t = 0, pos = 0, yaw = 0, ct = 0;
+      unsigned node = 0;
+      int loc = 0;
+      if (std::sscanf(line.c_str(), "%lf,%u,%d,%lf,%lf,%lf", &t, &node, &loc, &pos, &yaw, &ct) == 6 && loc == 1) {
+        ++localised;
+        pos_max = std::max(pos_max, pos);
+        ct_max = std::max(ct_max, ct);
+      }
+    }
+    EXPECT_EQ(n, ej["scans"].get<int>());
+    EXPECT_EQ(localised, ej["localised"].get<int>());
+    EXPECT_NEAR(pos_max, ej["position_error_max_m"].get<double>(), 1e-5);
+    EXPECT_NEAR(ct_max, ej["cross_track_error_max_m"].get<double>(), 1e-5);
+  }
   EXPECT_LT(ej["cross_track_error_mean_m"].get<double>(), 0.05);  // the issue: within 5 cm
   EXPECT_LT(ej["cross_track_error_max_m"].get<double>(), 0.10);
   EXPECT_EQ(ej["wrong"].get<int>(), 0);

@@ -117,6 +117,30 @@ TEST(Localises, RealPairLocalisesDeterministicallyOnAnyThreadCount) {
   EXPECT_LT(a.max_e_t, 0.1);
 }
 
+TEST(Localises, ASampleRepeatWouldRefuseForItsInlierRatioFails) {
+  // The real pair localises by eq. (8); a minimum inlier ratio just above its worst sample's
+  // fails exactly the samples below it, and one just below changes nothing.
+  const auto& pair = test::real_pair();
+  const IcpConfig icp = localiser_icp();
+  IcpTarget z_k(icp);
+  ASSERT_EQ(z_k.build(pair.target, 1), IcpStatus::Ready);
+  LocalisesConfig cfg;
+  const auto seed_only = Localises(icp, cfg).run(z_k, pair.source, pair.small_gicp);
+  ASSERT_TRUE(seed_only.localises);
+  ASSERT_GT(seed_only.min_inlier_ratio, 0.3);
+  ASSERT_LT(seed_only.min_inlier_ratio, 1.0);
+  const double worst = seed_only.min_inlier_ratio;
+  cfg.min_inlier_ratio = worst - 1e-6;
+  EXPECT_TRUE(Localises(icp, cfg).run(z_k, pair.source, pair.small_gicp).localises);
+  cfg.min_inlier_ratio = worst + 1e-6;
+  const auto strict = Localises(icp, cfg).run(z_k, pair.source, pair.small_gicp);
+  EXPECT_FALSE(strict.localises);
+  for (std::size_t p = 0; p < strict.samples.size(); ++p) {
+    EXPECT_EQ(strict.samples[p].inlier_ratio, seed_only.samples[p].inlier_ratio);  // same ICPs
+    EXPECT_EQ(strict.samples[p].ok, seed_only.samples[p].inlier_ratio >= cfg.min_inlier_ratio) << p;
+  }
+}
+
 TEST(Localises, FailsWhereTheScanIsFarFromTheMap) {
   // z_l taken 12 m down a corridor from z_k: the map barely overlaps, the disturbed runs miss.
   const auto world = sim::World::load(std::string(TNR_CONFIG_DIR) + "/worlds/hallway.yaml", 1, 1);

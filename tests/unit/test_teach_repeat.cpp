@@ -4,8 +4,10 @@
 // the repeat pose against the truth, node switching, and no allocation per scan.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
+#include <numbers>
 
 #include "alloc_counter.hpp"
 #include "sim_pass.hpp"
@@ -189,6 +191,55 @@ TEST_F(TeachRepeat, ANodeCentimetresAfterTheLastIsStillPassed) {
   EXPECT_GE(localised, n - 2) << "of " << n;
   EXPECT_GT(last_node, i + 2);
   EXPECT_GE(last_node + 3, map.poses.size());  // switched all the way along the route
+}
+
+// The local maps from node i on, turned by `angle` about `axis` through each node's sensor: from
+// there on, what ICP finds disagrees with the odometry prior by that rotation.
+MemoryMap turned_from(MemoryMap map, std::size_t i, const Eigen::Vector3d& axis, double angle) {
+  const Eigen::Matrix3f R = Eigen::AngleAxisd(angle, axis).toRotationMatrix().cast<float>();
+  for (std::size_t j = i; j < map.clouds.size(); ++j) {
+    mapping::FeatureCloud cloud(map.clouds[j].capacity());
+    for (std::size_t k = 0; k < map.clouds[j].size(); ++k)
+      cloud.push(R * map.clouds[j].points()[k], map.clouds[j].classes()[k], map.clouds[j].variances()[k]);
+    map.clouds[j] = std::move(cloud);
+  }
+  return map;
+}
+
+// A robot that tips onto a ramp pitches by the slope within a scan or two, and wheel odometry
+// says nothing of it: from the node where the map is pitched 12 deg against the prior, ICP is
+// still accepted (the ground pins the tilt). The same 12 deg in heading, which odometry does
+// measure, is refused, and lies outside the acquisition ellipsoid (10.3 deg): lost, not believed.
+TEST_F(TeachRepeat, ASuddenTiltIsFollowedAndTheSameTurnInHeadingIsRefused) {
+  const MemoryMap map = teach_map();
+  const std::size_t i = 4;
+  ASSERT_GT(map.poses.size(), i + 5);
+  const double angle = 12.0 * std::numbers::pi / 180.0;
+  loc::RepeatConfig rc = settings_->repeat;
+  rc.wait_for_next_node = true;
+  for (const bool tilt : {true, false}) {
+    MemoryMap turned = turned_from(map, i, tilt ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ(), angle);
+    std::size_t localised_after = 0, scans_after = 0, last_node = 0, jumps_refused = 0;
+    double max_pitch = 0;
+    ASSERT_TRUE(replay_repeat(turned, rc, [&](const loc::RepeatStep& step) {
+      last_node = std::max(last_node, step.node_index);
+      if (step.node_index < i || step.switched_node) return;  // ICP'd against node i - 1 or before
+      ++scans_after;
+      localised_after += step.localised;
+      jumps_refused += step.reason == "jump from the prior too large";
+      if (step.localised) max_pitch = std::max(max_pitch, std::abs(std::asin(step.T_node_sensor.linear()(2, 0))));
+    }));
+    if (tilt) {
+      ASSERT_GT(scans_after, 10u);
+      EXPECT_EQ(jumps_refused, 0u);
+      EXPECT_GE(localised_after + 1, scans_after) << "of " << scans_after << " scans against the pitched nodes";
+      EXPECT_NEAR(max_pitch, angle, 0.02);  // the pitch found, relative to the node
+      EXPECT_GE(last_node + 3, map.poses.size());
+    } else {
+      EXPECT_GT(scans_after, 10u);
+      EXPECT_EQ(localised_after, 0u) << "of " << scans_after;  // lost, never re-acquired
+    }
+  }
 }
 
 TEST_F(TeachRepeat, AStartOutsideTheAcquisitionEllipsoidIsLostNotBelieved) {

@@ -19,7 +19,7 @@ namespace tnr::tools {
 namespace {
 
 struct EvalOptions {
-  std::string traj, map, truth, teach_truth;
+  std::string traj, map, truth, teach_truth, rows;
   double max_error = 0.2;
   bool json = false;
 };
@@ -101,6 +101,14 @@ int run_eval(const EvalOptions& o) {
     taught.push_back((extrinsic_transform({r[1], r[2], r[3], r[4], r[5], r[6]}) * base_from_sensor).translation().head<2>());
   const loc::TaughtPath path(taught);
 
+  std::ofstream rows;
+  if (!o.rows.empty()) {
+    rows.open(o.rows);
+    if (!rows) return fail(name, kExitRuntime, "cannot write " + o.rows);
+    rows << "t,node,localised,position_error_m,yaw_error_rad,cross_track_error_m,true_cross_track_m,"
+            "true_along_track_m,map_frame_error_m\n";
+  }
+  char line[256];
   std::size_t localised = 0, wrong = 0, lost = 0;
   double pos_sum = 0, pos_max = 0, map_sum = 0, map_max = 0, yaw_sum = 0, yaw_max = 0, ct_sum = 0, ct_max = 0, true_ct_sum = 0;
   double true_along = 0;
@@ -111,7 +119,14 @@ int run_eval(const EvalOptions& o) {
     // route back past its start is nearest to the wrong end there.
     const loc::TrackCoordinates true_track = path.locate_near(tru.translation().head<2>(), true_along);
     true_along = true_track.along_track;
-    if (!r.localised) continue;
+    if (!r.localised) {
+      if (rows.is_open()) {
+        std::snprintf(line, sizeof line, "%.6f,%u,0,,,,%.5f,%.4f,\n", r.t, r.node, true_track.cross_track,
+                      true_track.along_track);
+        rows << line;
+      }
+      continue;
+    }
     const mapping::NodeInfo* n = reader.find(r.node);
     if (!n) return fail(name, kExitUsage, o.traj + ": node " + std::to_string(r.node) + " is not in " + o.map);
     // What repeat estimates is the pose relative to the node; its truth is the repeat pose in the
@@ -137,7 +152,13 @@ int run_eval(const EvalOptions& o) {
     ct_sum += e_ct;
     ct_max = std::max(ct_max, e_ct);
     true_ct_sum += true_ct;
+    if (rows.is_open()) {
+      std::snprintf(line, sizeof line, "%.6f,%u,1,%.5f,%.6f,%.5f,%.5f,%.4f,%.5f\n", r.t, r.node, e_pos, e_yaw, e_ct,
+                    true_ct, true_track.along_track, e_map);
+      rows << line;
+    }
   }
+  if (rows.is_open() && !(rows.flush())) return fail(name, kExitRuntime, "cannot write " + o.rows);
   const double k = localised ? 1.0 / static_cast<double>(localised) : 0.0;
   nlohmann::json j = {{"scans", traj.size()},
                       {"localised", localised},
@@ -178,6 +199,7 @@ void add_eval_command(CLI::App& root, CommandList& commands) {
   app->add_option("--truth", o->truth, "The repeat pass's groundtruth.csv (tnr sim)")->required();
   app->add_option("--teach-truth", o->teach_truth, "The teach pass's groundtruth.csv (ties the map to the world)")->required();
   app->add_option("--max-error", o->max_error, "A localised scan farther than this from the truth counts as wrong (m)");
+  app->add_option("--rows", o->rows, "Write each scan's errors as CSV (t, node, localised, position_error_m, ...)");
   app->add_flag("--json", o->json, "Print the figures as one JSON object");
   commands.push_back({app, [o] { return run_eval(*o); }});
 }

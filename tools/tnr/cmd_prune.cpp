@@ -36,7 +36,7 @@ constexpr const char* kName = "prune";
 
 struct PruneOptions {
   std::string map, out, report, plot, config, study_out;
-  double x = 1.5, y = 0.75, theta = 0.18, eps_pos = 0.2, eps_angle = 0.09;
+  double x = 1.5, y = 0.75, theta = 0.18, eps_pos = 0.2, eps_angle = 0.09, min_inlier_ratio = 0;
   int samples = 25, threads = 1, repeats = 50;
   std::uint64_t seed = 1;
   std::size_t max_reach = 0, cache = 64, study_pairs = 0;
@@ -45,7 +45,8 @@ struct PruneOptions {
   bool json = false, quiet = false;
   // Which LOCALISES options the command line set (the rest come from --config's `localises`).
   CLI::Option *x_opt = nullptr, *y_opt = nullptr, *theta_opt = nullptr, *eps_pos_opt = nullptr,
-              *eps_angle_opt = nullptr, *samples_opt = nullptr, *seed_opt = nullptr;
+              *eps_angle_opt = nullptr, *samples_opt = nullptr, *seed_opt = nullptr,
+              *min_inlier_opt = nullptr;
 };
 
 // Bad input (a corrupt node, a broken chain): exit 2 with the reason.
@@ -136,11 +137,11 @@ int run_study(const PruneOptions& o, DenseMap& dense, const IcpSettings& setting
     if (!file) return fail(kName, kExitRuntime, "cannot write " + o.study_out);
   }
   std::ostream& out = o.study_out.empty() ? std::cout : file;
-  out << "reference_id,node_id,distance_m,repeat,status,e_t_m,e_r_rad\n";
+  out << "reference_id,node_id,distance_m,repeat,status,e_t_m,e_r_rad,inlier_ratio,residual_m\n";
   std::vector<prune_plot::StudyPoint> points;
   for (const auto& r : rows) {
     out << it->id << ',' << nodes[r.l].id << ',' << r.distance_m << ',' << r.repeat << ',' << loc::to_string(r.status)
-        << ',' << r.e_t << ',' << r.e_r << '\n';
+        << ',' << r.e_t << ',' << r.e_r << ',' << r.inlier_ratio << ',' << r.residual << '\n';
     points.push_back({r.distance_m, r.e_t, r.e_r});
   }
   if (!out) return fail(kName, kExitRuntime, "cannot write " + (o.study_out.empty() ? "stdout" : o.study_out));
@@ -179,6 +180,7 @@ int run_prune(PruneOptions& o) {
   if (o.eps_pos_opt->count()) pc.localises.eps_pos_m = o.eps_pos;
   if (o.eps_angle_opt->count()) pc.localises.eps_angle_rad = o.eps_angle;
   if (o.samples_opt->count()) pc.localises.samples = o.samples;
+  if (o.min_inlier_opt->count()) pc.localises.min_inlier_ratio = o.min_inlier_ratio;
   if (o.seed_opt->count()) pc.localises.seed = o.seed;
   pc.threads = o.threads;
   pc.max_reach = o.max_reach;
@@ -224,6 +226,7 @@ int run_prune(PruneOptions& o) {
     put("eps_pos", num(pc.localises.eps_pos_m));
     put("eps_angle", num(pc.localises.eps_angle_rad));
     put("samples", std::to_string(pc.localises.samples));
+    put("min_inlier_ratio", num(pc.localises.min_inlier_ratio));
     put("seed", std::to_string(pc.localises.seed));
     put("max_reach", std::to_string(pc.max_reach));
     put("reach_search", o.reach_search);
@@ -275,7 +278,7 @@ int run_prune(PruneOptions& o) {
     summary["threads"] = pc.threads;
     summary["parameters"] = {{"x", pc.localises.x_m},         {"y", pc.localises.y_m},
                              {"theta", pc.localises.theta_rad}, {"eps_pos", pc.localises.eps_pos_m},
-                             {"eps_angle", pc.localises.eps_angle_rad}, {"samples", pc.localises.samples},
+                             {"eps_angle", pc.localises.eps_angle_rad}, {"samples", pc.localises.samples}, {"min_inlier_ratio", pc.localises.min_inlier_ratio},
                              {"seed", pc.localises.seed},       {"max_reach", pc.max_reach},
                              {"reach_search", o.reach_search}};
     summary["cloud_loads"] = cache.loads();
@@ -289,6 +292,7 @@ int run_prune(PruneOptions& o) {
                          {"localises", p.verdict.localises},
                          {"max_e_t", p.verdict.max_e_t},
                          {"max_e_r", p.verdict.max_e_r},
+                         {"min_inlier_ratio", p.verdict.min_inlier_ratio},
                          {"icp_calls", p.verdict.icp_calls},
                          {"inferred", p.inferred}});
       rep["pairs"] = std::move(pairs);
@@ -343,6 +347,9 @@ void add_prune_command(CLI::App& root, CommandList& commands) {
                        ->check(CLI::PositiveNumber);
   o->eps_angle_opt = app->add_option("--eps-angle", o->eps_angle, "Largest rotation error, radians (eq. 8)")
                          ->check(CLI::PositiveNumber);
+  o->min_inlier_opt = app->add_option("--min-inlier-ratio", o->min_inlier_ratio,
+                                      "A sample whose ICP keeps fewer pairs fails (0: eq. 8 alone, the seed's)")
+                          ->check(CLI::Range(0.0, 1.0));
   o->samples_opt = app->add_option("--samples", o->samples, "Disturbances P per LOCALISES")->check(CLI::Range(1, 10000));
   o->seed_opt = app->add_option("--seed", o->seed, "Sub-sampling seed (default: the config's localises.seed)");
   app->add_option("--threads", o->threads, "Worker threads (the result does not depend on it)")

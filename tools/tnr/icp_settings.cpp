@@ -101,6 +101,7 @@ IcpSettings load_icp_settings(const std::filesystem::path& file) {
     l.theta_rad = r->real("theta", l.theta_rad, 0.0, 3.2);
     l.eps_pos_m = r->real("eps_pos", l.eps_pos_m, 0.0, 100.0);
     l.eps_angle_rad = r->real("eps_angle", l.eps_angle_rad, 0.0, 3.2);
+    l.min_inlier_ratio = r->real("min_inlier_ratio", l.min_inlier_ratio, 0.0, 1.0);
     l.samples = static_cast<int>(r->integer("samples", l.samples, 1, 10000));
     l.threads = static_cast<int>(r->integer("threads", l.threads, 1, 256));
     l.seed = static_cast<std::uint64_t>(r->integer("seed", static_cast<std::int64_t>(l.seed), 0, INT64_MAX));

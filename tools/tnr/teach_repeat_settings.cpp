@@ -51,6 +51,7 @@ TeachRepeatSettings load_teach_repeat_settings(const std::filesystem::path& file
     c.max_residual_m = r->real("max_residual", 0.25, 0.0, 10.0);
     c.max_jump_m = r->real("max_jump", 0.3, 0.0, 100.0);
     c.max_jump_rad = r->real("max_jump_deg", 5.7, 0.0, 180.0) * kDeg;
+    c.max_jump_tilt_rad = r->real("max_jump_tilt_deg", 20.0, 0.0, 180.0) * kDeg;
     c.lost_after_s = r->real("lost_after_s", 0.5, 0.0, 60.0);
     c.reacquire_scans = static_cast<int>(r->integer("reacquire_scans", 3, 1, 1000));
     c.acquire_x_m = r->real("acquire_x", 1.5, 0.01, 100.0);

@@ -22,6 +22,7 @@ namespace tnr::loc {
 struct PairVerdict {
   bool localises = false;
   double max_e_t = 0, max_e_r = 0;  // over the samples that ran (eq. 6, 7)
+  double min_inlier_ratio = 1;      // the ICPs' own, over the samples that ran
   int icp_calls = 0;
 };
 

@@ -21,6 +21,10 @@ struct LocalisesConfig {
   double theta_rad = 0.18;
   double eps_pos_m = 0.2;    // eq. (8)
   double eps_angle_rad = 0.09;
+  // A sample whose ICP keeps fewer pairs than this fails, whatever its pose (0: the seed's
+  // eq. 8 alone). Repeat refuses such an ICP (teach_repeat.yaml repeat.min_inlier_ratio), so a
+  // map pruned without it keeps references that repeat will not accept.
+  double min_inlier_ratio = 0.0;
   int samples = 25;          // P
   int threads = 1;           // > 1: the P ICPs in parallel (TBB), one workspace per thread
   std::uint64_t seed = 1;    // the ICPs' sub-sampling; same seed, same answer, any thread count
@@ -58,6 +62,7 @@ struct LocalisesSample {
   Disturbance disturbance;
   IcpStatus status = IcpStatus::TooFewPoints;
   double e_t = 0, e_r = 0;
+  double inlier_ratio = 0;
   bool ok = false;
   bool ran = false;  // false when skipped after an earlier failure (stop_at_first_failure)
 };
@@ -67,6 +72,7 @@ struct LocalisesResult {
   int icp_calls = 0;
   std::vector<LocalisesSample> samples;
   double max_e_t = 0, max_e_r = 0;
+  double min_inlier_ratio = 1;  // over the samples that ran
 };
 
 // Runs LOCALISES; construct once (workspaces for `threads` ICPs), call many times.

@@ -28,6 +28,8 @@ struct StudySample {
   int repeat = 0;
   IcpStatus status = IcpStatus::TooFewPoints;
   double e_t = 0, e_r = 0;
+  double inlier_ratio = 0;  // the ICP's own (what repeat's acceptance test reads)
+  double residual = 0;
 };
 
 // Rows ordered by (l, repeat). Throws std::out_of_range when node is not a node of the chain.

@@ -29,7 +29,10 @@ struct RepeatConfig {
   double min_inlier_ratio = 0.8;
   double max_residual_m = 0.25;
   double max_jump_m = 0.3;          // tracking: ICP vs the odometry prior
-  double max_jump_rad = 0.1;
+  double max_jump_rad = 0.1;        // ... in heading (about the sensor's z: what odometry measures)
+  // ... in tilt (pitch and roll, which wheel odometry does not see: a robot that tips onto a
+  // ramp turns its z by the ramp's slope within a scan or two, and the ground pins the tilt).
+  double max_jump_tilt_rad = 0.35;
   // Initial / re-acquisition tolerance (the prune ellipsoid, seed 000 eq. 1).
   double acquire_x_m = 1.5, acquire_y_m = 0.75, acquire_theta_rad = 0.18;
   double lost_after_s = 0.5;        // rejected this long: lost

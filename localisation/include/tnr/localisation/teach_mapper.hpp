@@ -113,5 +113,10 @@ Eigen::Isometry3d odometry_delta(const OdometryTrack& odometry, const Eigen::Iso
 // Translation and rotation angle of a transform (for spacing and agreement tests).
 double translation_of(const Eigen::Isometry3d& T) noexcept;
 double rotation_angle_of(const Eigen::Isometry3d& T) noexcept;
+// The rotation split about the sensor's z axis (swing-twist): the heading change (the twist about
+// z, which wheel odometry measures) and the tilt (the angle z turns through: pitch and roll,
+// which it does not). Both in [0, pi].
+double heading_angle_of(const Eigen::Isometry3d& T) noexcept;
+double tilt_angle_of(const Eigen::Isometry3d& T) noexcept;
 
 }  // namespace tnr::loc
