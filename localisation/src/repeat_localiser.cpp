@@ -46,6 +46,12 @@ bool RepeatLocaliser::start(std::string& error) {
   }
   node_ = 0;
   along_track_ = 0;  // the robot sets off from the taught start
+  T_node_last_ = Eigen::Isometry3d::Identity();
+  have_pose_ = false;
+  dead_reckoning_ = false;
+  acquiring_ = true;
+  rejected_since_s_ = -1;
+  accepted_in_row_ = 0;
   if (map_.node_count() > 1) prefetcher_->request(1);
   started_ = true;
   return true;
@@ -89,11 +95,16 @@ RepeatStep RepeatLocaliser::on_scan(const fw::Scan& scan, const OdometryTrack& o
     return step;
   }
   const DeskewStats ds = deskew_scan(scan, odometry, base_from_sensor_, t, deskewed_);
-  // The prior: the last pose moved by the odometry since (identity at the very start: the
-  // robot sets off from the taught start, within the acquisition ellipsoid).
-  const Eigen::Isometry3d prior = have_pose_ ? Eigen::Isometry3d(T_node_last_ * odometry_delta(odometry, base_from_sensor_, last_time_s_, t))
-                                             : Eigen::Isometry3d::Identity();
+  // The prior: the last pose moved by the odometry since (identity at the first scan: the robot
+  // sets off from the taught start, within the acquisition ellipsoid). Dead reckoning runs from
+  // that first scan whether or not ICP has been accepted yet: a robot that stayed "at the start"
+  // until a scan matched would take a scan from 13 m down a corridor that looks like the start
+  // for the start (the hallway at 2 m off the path did).
+  const Eigen::Isometry3d prior =
+      dead_reckoning_ ? Eigen::Isometry3d(T_node_last_ * odometry_delta(odometry, base_from_sensor_, last_time_s_, t))
+                      : Eigen::Isometry3d::Identity();
   last_time_s_ = t;
+  dead_reckoning_ = true;
   T_node_last_ = prior;  // dead reckoning unless ICP is accepted below
   step.T_node_sensor = prior;
   step.T_map_sensor = map_.node_pose(node_) * prior;
@@ -135,10 +146,6 @@ RepeatStep RepeatLocaliser::on_scan(const fw::Scan& scan, const OdometryTrack& o
         ++counters_.localised;
       }
     }
-  }
-  if (!have_pose_) {
-    // Never localised yet: stay at the start, do not dead-reckon from a guess.
-    T_node_last_ = Eigen::Isometry3d::Identity();
   }
   // Node switching: once the robot has passed the next node (its position lies beyond the next
   // node along the direction the robot faced there when taught), that node is the one behind

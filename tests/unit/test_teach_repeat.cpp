@@ -242,6 +242,47 @@ TEST_F(TeachRepeat, ASuddenTiltIsFollowedAndTheSameTurnInHeadingIsRefused) {
   }
 }
 
+// Until its first accepted scan the robot is where the odometry took it from the taught start,
+// not still "at the start". Here the lidar is blind (no points) for the first 2.5 s of the pass,
+// while the robot drives 2 m down the corridor: a localiser that stayed at node 0 until a scan
+// matched would register that first real scan against node 0 from the start's pose, and a
+// corridor slides. Every accepted scan must lie where the robot truly is.
+TEST_F(TeachRepeat, ARobotNotYetLocalisedDeadReckonsFromTheStart) {
+  MemoryMap map = teach_map();
+  const auto& s = *settings_;
+  loc::RepeatConfig rc = s.repeat;
+  rc.wait_for_next_node = true;
+  loc::RepeatLocaliser rep(rc, s.icp.icp, s.local_map, s.elevation, base_from_sensor(), 140000, map,
+                           loc::TaughtPath(map.path()));
+  std::string error;
+  ASSERT_TRUE(rep.start(error)) << error;
+  const auto& truth = repeat_->truth;
+  const auto travelled = [&](double t) {  // along the straight hallway, from the pass's start
+    std::size_t i = 0;
+    while (i + 1 < truth.size() && truth[i + 1].t <= t) ++i;
+    return std::hypot(truth[i].x - truth.front().x, truth[i].y - truth.front().y);
+  };
+  loc::OdometryTrack track(s.odometry_buffer);
+  fw::Scan blind(16);
+  std::size_t next = 0, localised = 0, wrong = 0;
+  double worst = 0;
+  for (const auto& scan : repeat_->scans) {
+    const double t = scan->info().end_time_s;
+    feed(*repeat_, next, t, track);
+    blind.clear();
+    blind.info().start_time_s = scan->info().start_time_s;
+    blind.info().end_time_s = t;
+    const loc::RepeatStep step = rep.on_scan(t - truth.front().t < 2.5 ? blind : *scan, track);
+    if (!step.localised) continue;
+    ++localised;
+    const double e = std::abs(step.track.along_track - travelled(t));
+    worst = std::max(worst, e);
+    wrong += e > 0.3;
+  }
+  EXPECT_GT(localised, repeat_->scans.size() / 3);
+  EXPECT_EQ(wrong, 0u) << "worst along-track error " << worst << " m";
+}
+
 TEST_F(TeachRepeat, AStartOutsideTheAcquisitionEllipsoidIsLostNotBelieved) {
   MemoryMap map = teach_map();
   loc::RepeatConfig rc = settings_->repeat;

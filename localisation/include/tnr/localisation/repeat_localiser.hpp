@@ -110,6 +110,7 @@ class RepeatLocaliser {
   RepeatCounters counters_;
   std::size_t node_ = 0;
   bool started_ = false, have_pose_ = false, acquiring_ = true;
+  bool dead_reckoning_ = false;  // the odometry has been followed since the first scan
   Eigen::Isometry3d T_node_last_ = Eigen::Isometry3d::Identity();
   double last_time_s_ = 0, rejected_since_s_ = -1;
   int accepted_in_row_ = 0;
