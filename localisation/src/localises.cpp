@@ -91,6 +91,7 @@ LocalisesResult Localises::run(const IcpTarget& z_k, const mapping::FeatureCloud
     s.e_t = eq6_translation_error(M);
     s.e_r = eq7_rotation_error(M);
     s.inlier_ratio = r.inlier_ratio;
+    s.t_icp = r.T_target_source.translation();
     // A run that stopped without a usable answer fails the sample whatever its pose.
     const bool usable = r.status == IcpStatus::Converged || r.status == IcpStatus::MaxIterations;
     s.ok = usable && eq8_sample_ok(s.e_t, s.e_r, config_) && s.inlier_ratio >= config_.min_inlier_ratio;
@@ -123,7 +124,12 @@ LocalisesResult Localises::run(const IcpTarget& z_k, const mapping::FeatureCloud
     out.max_e_t = std::max(out.max_e_t, s.e_t);
     out.max_e_r = std::max(out.max_e_r, s.e_r);
     out.min_inlier_ratio = std::min(out.min_inlier_ratio, s.inlier_ratio);
+    if (s.ok) {
+      out.mean_t_icp += s.t_icp;
+      ++out.ok_samples;
+    }
   }
+  if (out.ok_samples > 0) out.mean_t_icp /= out.ok_samples;
   return out;
 }
 

@@ -57,6 +57,8 @@ PairVerdict LocalisesPairTester::test(std::size_t l) {
   v.max_e_t = r.max_e_t;
   v.max_e_r = r.max_e_r;
   v.min_inlier_ratio = r.min_inlier_ratio;
+  v.t_icp = r.mean_t_icp;
+  v.has_t_icp = r.ok_samples > 0;
   v.icp_calls = r.icp_calls;
   return v;
 }
@@ -80,6 +82,24 @@ PruneResult prune(std::span<const RelativeEdge> dense, const CloudSource& clouds
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
+}
+
+std::vector<Eigen::Vector2d> route_seen_from_kept(const PruneResult& result, std::span<const Eigen::Isometry3d> poses) {
+  std::vector<Eigen::Vector2d> route(poses.size());
+  for (std::size_t l = 0; l < poses.size(); ++l) route[l] = poses[l].translation().head<2>();
+  if (result.kept.empty()) return route;
+  // behind[l]: the kept node repeat localises against at l (the last kept one at or before it).
+  std::vector<std::size_t> behind(poses.size(), 0);
+  for (std::size_t i = 0, l = 0; l < poses.size(); ++l) {
+    while (i + 1 < result.kept.size() && result.kept[i + 1] <= l) ++i;
+    behind[l] = result.kept[i];
+  }
+  for (const TestedPair& p : result.graph.tested) {
+    if (p.l >= poses.size() || p.k >= poses.size() || behind[p.l] != p.k || p.l == p.k) continue;
+    if (!p.verdict.localises || !p.verdict.has_t_icp) continue;
+    route[p.l] = (poses[p.k] * p.verdict.t_icp).head<2>();
+  }
+  return route;
 }
 
 std::vector<double> route_distances(std::span<const RelativeEdge> dense) {

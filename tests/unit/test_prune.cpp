@@ -356,6 +356,41 @@ TEST(PruneSim, DeterministicAndThreadCountIndependent) {
   EXPECT_EQ(r1.edges.size(), r1.kept.size() - 1);
 }
 
+// The route repeat reads its cross-track from: each dropped node seen from the kept node behind
+// it by LOCALISES's ICP, not from the teach chain. Here the chain is made to drift: every
+// dropped node's pose is moved 10 cm sideways; the route still lies on the true positions
+// (the ICP saw the true scans), and the kept nodes are their poses exactly.
+TEST(PruneSim, TheRouteIsSeenFromTheKeptNodesNotTheDriftingChain) {
+  const SimCase s = sim_case("terrace", 10, 4.0);
+  PruneConfig c;
+  c.icp = shipped_icp();
+  c.localises.samples = 6;
+  c.max_reach = 6;
+  c.threads = 2;
+  const PruneResult r = prune(s.map.edges, s.source(), c);
+  ASSERT_LT(r.kept.size(), 10u);
+  std::vector<Eigen::Isometry3d> drifted = s.map.poses;
+  std::vector<bool> kept(10, false);
+  for (std::size_t k : r.kept) kept[k] = true;
+  std::size_t dropped = 0;
+  for (std::size_t l = 0; l < 10; ++l) {
+    if (kept[l]) continue;
+    ++dropped;
+    drifted[l].translation() += drifted[l].linear() * Eigen::Vector3d(0, 0.10, 0);
+  }
+  ASSERT_GT(dropped, 0u);
+  const auto route = route_seen_from_kept(r, drifted);
+  ASSERT_EQ(route.size(), 10u);
+  for (std::size_t l = 0; l < 10; ++l) {
+    const Eigen::Vector2d truth = s.map.poses[l].translation().head<2>();
+    if (kept[l]) {
+      EXPECT_EQ(route[l], truth) << l;
+    } else {
+      EXPECT_LT((route[l] - truth).norm(), 0.03) << l;  // the ICP's, not the chain's 10 cm
+    }
+  }
+}
+
 // Seed 000 Table I: a straight hallway prunes harder than the forest (45.3 % vs 60.9 %). The
 // same number of nodes (same 0.2 m spacing) on both, the seed's 25 samples, the shipped ICP
 // input resolution (0.25 m voxels; on the coarse 0.5 m scans of the other tests the corridor's

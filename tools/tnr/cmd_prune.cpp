@@ -215,8 +215,16 @@ int run_prune(PruneOptions& o) {
 
     // The pruned map: the metadata kept, the parameters and the node ids recorded.
     mapping::MapMetadata meta = dense.reader.metadata();
-    // The route as taught (a map pruned again keeps the one it was given), for repeat's track.
-    meta.taught_path = mapping::taught_route(dense.reader);
+    // The route as taught, for repeat's track: the dense nodes seen from the kept nodes by
+    // LOCALISES's own ICP (a map pruned again keeps the route it was given).
+    if (!dense.reader.metadata().taught_path.empty()) {
+      meta.taught_path = mapping::taught_route(dense.reader);
+    } else {
+      std::vector<Eigen::Isometry3d> poses;
+      poses.reserve(nodes.size());
+      for (const auto& n : nodes) poses.push_back(n.pose);
+      meta.taught_path = loc::route_seen_from_kept(r, poses);
+    }
     const auto put = [&](const std::string& k, const std::string& v) { meta.extra["prune." + k] = v; };
     const auto num = [](double v) { return prune_plot::fmt("%.17g", v); };
     put("source_map", o.map);

@@ -9,6 +9,7 @@
 //
 // The predicate is abstract (PairTester) so the graph logic is tested with fakes and the real
 // one (LOCALISES by ICP, prune.hpp) builds each reference once per k.
+#include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -24,6 +25,10 @@ struct PairVerdict {
   double max_e_t = 0, max_e_r = 0;  // over the samples that ran (eq. 6, 7)
   double min_inlier_ratio = 1;      // the ICPs' own, over the samples that ran
   int icp_calls = 0;
+  // Where LOCALISES's ICP put l in k's frame (LocalisesResult::mean_t_icp); has_t_icp false
+  // when no sample passed (or the pair was inferred, or a fake tester did not say).
+  Eigen::Vector3d t_icp = Eigen::Vector3d::Zero();
+  bool has_t_icp = false;
 };
 
 struct TestedPair {

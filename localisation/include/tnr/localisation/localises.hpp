@@ -63,6 +63,7 @@ struct LocalisesSample {
   IcpStatus status = IcpStatus::TooFewPoints;
   double e_t = 0, e_r = 0;
   double inlier_ratio = 0;
+  Eigen::Vector3d t_icp = Eigen::Vector3d::Zero();  // where ICP put the scan: ICP(...).translation()
   bool ok = false;
   bool ran = false;  // false when skipped after an earlier failure (stop_at_first_failure)
 };
@@ -73,6 +74,10 @@ struct LocalisesResult {
   std::vector<LocalisesSample> samples;
   double max_e_t = 0, max_e_r = 0;
   double min_inlier_ratio = 1;  // over the samples that ran
+  // Where ICP puts z_l in z_k's frame: the mean of the passing samples' translations (what
+  // repeat will measure against k, free of the teach chain's drift); ok_samples 0: none passed.
+  Eigen::Vector3d mean_t_icp = Eigen::Vector3d::Zero();
+  int ok_samples = 0;
 };
 
 // Runs LOCALISES; construct once (workspaces for `threads` ICPs), call many times.
