@@ -84,20 +84,29 @@ PruneResult prune(std::span<const RelativeEdge> dense, const CloudSource& clouds
   return out;
 }
 
-std::vector<Eigen::Vector2d> route_seen_from_kept(const PruneResult& result, std::span<const Eigen::Isometry3d> poses) {
-  std::vector<Eigen::Vector2d> route(poses.size());
-  for (std::size_t l = 0; l < poses.size(); ++l) route[l] = poses[l].translation().head<2>();
-  if (result.kept.empty()) return route;
-  // behind[l]: the kept node repeat localises against at l (the last kept one at or before it).
-  std::vector<std::size_t> behind(poses.size(), 0);
-  for (std::size_t i = 0, l = 0; l < poses.size(); ++l) {
-    while (i + 1 < result.kept.size() && result.kept[i + 1] <= l) ++i;
-    behind[l] = result.kept[i];
+KeptRoute route_seen_from_kept(const PruneResult& result, std::span<const Eigen::Isometry3d> poses) {
+  KeptRoute route;
+  const auto at = [&](std::size_t l) -> Eigen::Vector2d { return poses[l].translation().head<2>(); };
+  if (result.kept.empty() || result.kept.back() >= poses.size()) {
+    for (std::size_t l = 0; l < poses.size(); ++l) route.points.push_back(at(l));
+    return route;
   }
+  // seen[l]: l seen from the kept node it follows (or, for a kept node, from the one before).
+  std::vector<std::size_t> from(poses.size(), poses.size());
+  for (std::size_t i = 0; i + 1 < result.kept.size(); ++i)
+    for (std::size_t l = result.kept[i] + 1; l <= result.kept[i + 1]; ++l) from[l] = result.kept[i];
+  std::vector<Eigen::Vector2d> seen(poses.size());
+  for (std::size_t l = 0; l < poses.size(); ++l) seen[l] = at(l);
   for (const TestedPair& p : result.graph.tested) {
-    if (p.l >= poses.size() || p.k >= poses.size() || behind[p.l] != p.k || p.l == p.k) continue;
-    if (!p.verdict.localises || !p.verdict.has_t_icp) continue;
-    route[p.l] = (poses[p.k] * p.verdict.t_icp).head<2>();
+    if (p.l >= poses.size() || from[p.l] != p.k || !p.verdict.localises || !p.verdict.has_t_icp) continue;
+    seen[p.l] = (poses[p.k] * p.verdict.t_icp).head<2>();
+  }
+  for (std::size_t i = 0; i < result.kept.size(); ++i) {
+    const std::size_t k = result.kept[i];
+    route.spans.push_back(route.points.size());
+    route.points.push_back(at(k));
+    if (i + 1 < result.kept.size())
+      for (std::size_t l = k + 1; l <= result.kept[i + 1]; ++l) route.points.push_back(seen[l]);
   }
   return route;
 }

@@ -180,7 +180,11 @@ RepeatStep RepeatLocaliser::on_scan(const fw::Scan& scan, const OdometryTrack& o
   step.node_id = map_.node_id(node_);
   // Near the last along-track (the robot set off from the taught start): where the route passes
   // its own start again, the nearest segment overall can lie at its other end.
-  step.track = path_.locate_near(step.T_map_sensor.translation().head<2>(), along_track_);
+  // On a pruned map the route comes in stretches, one per node as that node saw it: the current
+  // node's is the one this pose is measured in.
+  step.track = path_.span_count() == map_.node_count()
+                   ? path_.locate_in_span(step.T_map_sensor.translation().head<2>(), along_track_, node_)
+                   : path_.locate_near(step.T_map_sensor.translation().head<2>(), along_track_);
   along_track_ = step.track.along_track;
   return step;
 }

@@ -14,7 +14,8 @@ constexpr std::string_view kExtraPrefix = "extra.";
 
 // The named fields' keys; anything else read back goes to `extra`.
 constexpr std::string_view kNamed[] = {"sensor",     "extrinsic",   "config.icp",     "config.elevation",
-                                       "teach_date", "tnr_version", "source_captures", "taught_path"};
+                                       "teach_date", "tnr_version", "source_captures", "taught_path",
+                                       "taught_path_spans"};
 
 std::string format_matrix(const Eigen::Matrix4d& T) {
   // %.17g: every double reads back to the same bits.
@@ -61,6 +62,20 @@ bool parse_path(std::string_view text, std::vector<Eigen::Vector2d>& path) {
   return true;
 }
 
+// One index per line: ascending, the first 0, each inside a path of `points`.
+bool parse_spans(std::string_view text, std::size_t points, std::vector<std::size_t>& spans) {
+  std::vector<double> v;
+  if (!parse_numbers(text, v) || v.empty() || v.front() != 0.0) return false;
+  spans.clear();
+  for (const double x : v) {
+    if (x < 0 || x != std::floor(x) || x >= static_cast<double>(points)) return false;
+    const auto i = static_cast<std::size_t>(x);
+    if (!spans.empty() && i <= spans.back()) return false;
+    spans.push_back(i);
+  }
+  return true;
+}
+
 }  // namespace
 
 std::map<std::string, std::string> MapMetadata::to_key_values() const {
@@ -82,6 +97,11 @@ std::map<std::string, std::string> MapMetadata::to_key_values() const {
       path += buf;
     }
     kv["taught_path"] = path;
+  }
+  if (!taught_path_spans.empty()) {
+    std::string spans;
+    for (const std::size_t i : taught_path_spans) spans += std::to_string(i) + '\n';
+    kv["taught_path_spans"] = spans;
   }
   for (const auto& [k, v] : extra) kv[std::string(kExtraPrefix) + k] = v;
   return kv;
@@ -111,6 +131,9 @@ bool MapMetadata::from_key_values(const std::map<std::string, std::string>& kv, 
   }
   if (const auto it = kv.find("taught_path"); it != kv.end() && !parse_path(it->second, m.taught_path))
     return error = "metadata 'taught_path' is not pairs of finite numbers", false;
+  if (const auto it = kv.find("taught_path_spans");
+      it != kv.end() && !parse_spans(it->second, m.taught_path.size(), m.taught_path_spans))
+    return error = "metadata 'taught_path_spans' is not ascending indices into 'taught_path' from 0", false;
   for (const auto& [k, v] : kv) {
     if (std::find(std::begin(kNamed), std::end(kNamed), k) != std::end(kNamed)) continue;
     m.extra[k.starts_with(kExtraPrefix) ? k.substr(kExtraPrefix.size()) : k] = v;

@@ -62,11 +62,20 @@ TEST_F(TeachRepeatCli, PrunedMapStillLocalisesTheRepeatAtItsOffset) {
   ASSERT_EQ(p.exit_code, 0) << p.err;
   const auto pj = json_of(p);
   EXPECT_LE(pj["nodes_after"].get<int>(), pj["nodes_before"].get<int>());
-  // The pruned map keeps the route as taught, every dense node's position, for cross-track.
+  // The pruned map keeps the route as taught for cross-track, one stretch per kept node: the node,
+  // then every dense node up to the next kept one (that one seen from here too).
   const auto dense = json_of(run_tnr("inspect " + d() + "/dense.tnrmap --json"));
   const auto pruned = json_of(run_tnr("inspect " + d() + "/pruned.tnrmap --json"));
   EXPECT_EQ(dense["taught_path_points"].get<int>(), 0);
-  EXPECT_EQ(pruned["taught_path_points"].get<int>(), pj["nodes_before"].get<int>());
+  EXPECT_EQ(dense["taught_path_spans"].get<int>(), 0);
+  EXPECT_EQ(pruned["taught_path_points"].get<int>(), pj["nodes_before"].get<int>() + pj["nodes_after"].get<int>() - 1);
+  EXPECT_EQ(pruned["taught_path_spans"].get<int>(), pj["nodes_after"].get<int>());
+  // Pruned again, the map keeps that route, as one stretch (its stretches' nodes may be gone).
+  const auto again = run_tnr("prune " + d() + "/pruned.tnrmap -o " + d() + "/again.tnrmap --samples 4 --json");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  const auto twice = json_of(run_tnr("inspect " + d() + "/again.tnrmap --json"));
+  EXPECT_EQ(twice["taught_path_points"], pruned["taught_path_points"]);
+  EXPECT_EQ(twice["taught_path_spans"].get<int>(), 0);
   auto r = run_tnr("repeat --map " + d() + "/pruned.tnrmap --lidar pcap://" + d() + "/repeat/lidar.pcap --base candump://" + d() +
                    "/repeat/base.candump --out " + d() + "/traj.csv --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -371,6 +371,20 @@ TEST(MapStore, MetadataKeyValuesAndRouteStats) {
     EXPECT_NE(error.find("taught_path"), std::string::npos);
   }
   kv = m.to_key_values();
+  EXPECT_EQ(kv.count("taught_path_spans"), 0u);  // one stretch: not written
+  // Its stretches: back as written; indices that are not ascending from 0 inside the path are refused.
+  m.taught_path_spans = {0, 2};
+  kv = m.to_key_values();
+  ASSERT_TRUE(MapMetadata::from_key_values(kv, back, error)) << error;
+  EXPECT_EQ(back.taught_path_spans, m.taught_path_spans);
+  EXPECT_EQ(back.extra.count("taught_path_spans"), 0u);
+  for (const char* bad : {"1\n2\n", "0\n2\n1\n", "0\n0\n", "0\n3\n", "0\n1.5\n", "0\n-1\n", ""}) {
+    kv["taught_path_spans"] = bad;
+    EXPECT_FALSE(MapMetadata::from_key_values(kv, back, error)) << bad;
+    EXPECT_NE(error.find("taught_path_spans"), std::string::npos) << bad;
+  }
+  m.taught_path_spans.clear();
+  kv = m.to_key_values();
 
   kv["extrinsic"] = "1 2 3";
   EXPECT_FALSE(MapMetadata::from_key_values(kv, back, error));

@@ -139,4 +139,38 @@ TEST(TaughtPath, ARouteBackPastItsStartIsFollowedNotJumpedAcross) {
   EXPECT_EQ(path.locate_near({0, 0.2}, 1000.0, 1.0).segment, 3u);
 }
 
+TEST(TaughtPath, EachNodeMeasuresOnItsOwnStretch) {
+  // Two stretches as two nodes saw them, eastbound: node 0's from x = 0 to 4 (its view of node 1
+  // at (4, 0)); node 1's from its own pose, 6 cm to the left of that view (the teach chain's
+  // drift), on to x = 8. A robot 0.5 m left of the route, just before x = 4 and localised
+  // against node 0, is 0.5 m left of node 0's stretch; the whole path as one polyline finds node
+  // 1's stretch, or the jump between the two, nearer, and says 0.45 there.
+  const std::vector<Eigen::Vector2d> points = {{0, 0}, {2, 0}, {4, 0}, {4, 0.06}, {6, 0.06}, {8, 0.06}};
+  const tnr::loc::TaughtPath path(points, {0, 3});
+  ASSERT_EQ(path.span_count(), 2u);
+  const Eigen::Vector2d before(3.9, 0.5);
+  const auto own = path.locate_in_span(before, 3.9, 0);
+  EXPECT_NEAR(own.cross_track, 0.5, 1e-9);
+  EXPECT_NEAR(own.along_track, 3.9, 1e-9);
+  EXPECT_GT(std::abs(path.locate_near(before, 3.9).cross_track - 0.5), 0.03);
+  // Just past node 1's pose, still localised against node 0: node 0's view, extended past its end.
+  const auto past = path.locate_in_span(Eigen::Vector2d(4.05, 0.5), 4.0, 0);
+  EXPECT_NEAR(past.cross_track, 0.5, 1e-9);
+  EXPECT_NEAR(past.along_track, 4.05, 1e-9);
+  // Localised against node 1: its own stretch.
+  const Eigen::Vector2d after(4.1, 0.56);
+  EXPECT_NEAR(path.locate_in_span(after, 4.1, 1).cross_track, 0.5, 1e-9);
+  // A window that misses the stretch still measures on the stretch.
+  EXPECT_NEAR(path.locate_in_span(after, 100.0, 1, 1.0).cross_track, 0.5, 1e-9);
+  // The last node's stretch is its own point: it measures on the stretch before it, extended
+  // (not on the jump arriving at it: here 1 cm to the right, then 5 mm back).
+  std::vector<Eigen::Vector2d> ended = points;
+  ended.push_back({7.995, 0.05});
+  const tnr::loc::TaughtPath tail(ended, {0, 3, 6});
+  EXPECT_NEAR(tail.locate_in_span(Eigen::Vector2d(8.2, 0.56), 8.0, 2).cross_track, 0.5, 1e-9);
+  // Spans that are not ascending from 0 inside the points are ignored: one stretch.
+  EXPECT_EQ(tnr::loc::TaughtPath(points, {1, 3}).span_count(), 1u);
+  EXPECT_EQ(tnr::loc::TaughtPath(points, {0, 9}).span_count(), 1u);
+}
+
 }  // namespace

@@ -356,10 +356,11 @@ TEST(PruneSim, DeterministicAndThreadCountIndependent) {
   EXPECT_EQ(r1.edges.size(), r1.kept.size() - 1);
 }
 
-// The route repeat reads its cross-track from: each dropped node seen from the kept node behind
-// it by LOCALISES's ICP, not from the teach chain. Here the chain is made to drift: every
-// dropped node's pose is moved 10 cm sideways; the route still lies on the true positions
-// (the ICP saw the true scans), and the kept nodes are their poses exactly.
+// The route repeat reads its cross-track from: one stretch per kept node, the node itself and
+// then every dense node up to the next kept one as LOCALISES's ICP saw it from there, not as the
+// teach chain put it. Here the chain is made to drift: every dropped node's pose, and every kept
+// node's but the first, is moved 10 cm sideways; a stretch's first point is its node's pose
+// exactly, every other point lies on the true position (the ICP saw the true scans).
 TEST(PruneSim, TheRouteIsSeenFromTheKeptNodesNotTheDriftingChain) {
   const SimCase s = sim_case("terrace", 10, 4.0);
   PruneConfig c;
@@ -372,21 +373,27 @@ TEST(PruneSim, TheRouteIsSeenFromTheKeptNodesNotTheDriftingChain) {
   std::vector<Eigen::Isometry3d> drifted = s.map.poses;
   std::vector<bool> kept(10, false);
   for (std::size_t k : r.kept) kept[k] = true;
-  std::size_t dropped = 0;
-  for (std::size_t l = 0; l < 10; ++l) {
-    if (kept[l]) continue;
-    ++dropped;
-    drifted[l].translation() += drifted[l].linear() * Eigen::Vector3d(0, 0.10, 0);
-  }
-  ASSERT_GT(dropped, 0u);
-  const auto route = route_seen_from_kept(r, drifted);
-  ASSERT_EQ(route.size(), 10u);
-  for (std::size_t l = 0; l < 10; ++l) {
-    const Eigen::Vector2d truth = s.map.poses[l].translation().head<2>();
-    if (kept[l]) {
-      EXPECT_EQ(route[l], truth) << l;
-    } else {
-      EXPECT_LT((route[l] - truth).norm(), 0.03) << l;  // the ICP's, not the chain's 10 cm
+  for (std::size_t l = 1; l < 10; ++l) drifted[l].translation() += drifted[l].linear() * Eigen::Vector3d(0, 0.10, 0);
+  const KeptRoute route = route_seen_from_kept(r, drifted);
+  ASSERT_EQ(route.spans.size(), r.kept.size());
+  ASSERT_EQ(route.points.size(), 10 + r.kept.size() - 1);
+  for (std::size_t i = 0; i < r.kept.size(); ++i) {
+    const std::size_t k = r.kept[i], begin = route.spans[i];
+    EXPECT_EQ(route.points[begin], drifted[k].translation().head<2>()) << "stretch " << i;
+    if (i + 1 == r.kept.size()) {
+      EXPECT_EQ(begin + 1, route.points.size());  // the last node's stretch is itself
+      continue;
+    }
+    ASSERT_EQ(route.spans[i + 1] - begin, r.kept[i + 1] - k + 1);  // k, then k+1 .. the next kept
+    for (std::size_t l = k + 1; l <= r.kept[i + 1]; ++l) {
+      const Eigen::Vector2d truth = s.map.poses[l].translation().head<2>();
+      const Eigen::Vector2d seen = route.points[begin + (l - k)];
+      // Seen from k: the ICP's position relative to k (k itself drifted only for i > 0).
+      const Eigen::Vector2d expected = (drifted[k] * (s.map.poses[k].inverse() * s.map.poses[l].translation())).head<2>();
+      EXPECT_LT((seen - expected).norm(), 0.03) << "node " << l << " from " << k;
+      if (k == 0) {
+        EXPECT_LT((seen - truth).norm(), 0.03) << l;
+      }
     }
   }
 }

@@ -59,6 +59,7 @@ int run_inspect(const InspectOptions& o) {
     j["blob_bytes"] = blob_bytes;
     // A pruned map keeps the route as taught (repeat's cross-track is measured from it); 0: dense.
     j["taught_path_points"] = reader.metadata().taught_path.size();
+    j["taught_path_spans"] = reader.metadata().taught_path_spans.size();
     if (nodes) {
       j["first_time_s"] = reader.nodes().front().time_s;
       j["last_time_s"] = reader.nodes().back().time_s;

@@ -216,14 +216,18 @@ int run_prune(PruneOptions& o) {
     // The pruned map: the metadata kept, the parameters and the node ids recorded.
     mapping::MapMetadata meta = dense.reader.metadata();
     // The route as taught, for repeat's track: the dense nodes seen from the kept nodes by
-    // LOCALISES's own ICP (a map pruned again keeps the route it was given).
+    // LOCALISES's own ICP, one stretch per kept node. A map pruned again keeps the route it was
+    // given, as one stretch: its stretches belonged to nodes now dropped.
+    meta.taught_path_spans.clear();
     if (!dense.reader.metadata().taught_path.empty()) {
       meta.taught_path = mapping::taught_route(dense.reader);
     } else {
       std::vector<Eigen::Isometry3d> poses;
       poses.reserve(nodes.size());
       for (const auto& n : nodes) poses.push_back(n.pose);
-      meta.taught_path = loc::route_seen_from_kept(r, poses);
+      loc::KeptRoute route = loc::route_seen_from_kept(r, poses);
+      meta.taught_path = std::move(route.points);
+      meta.taught_path_spans = std::move(route.spans);
     }
     const auto put = [&](const std::string& k, const std::string& v) { meta.extra["prune." + k] = v; };
     const auto num = [](double v) { return prune_plot::fmt("%.17g", v); };

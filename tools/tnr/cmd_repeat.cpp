@@ -74,7 +74,7 @@ int run_repeat(const RepeatOptions& o) {
   StoreMapSource source(reader);
   const std::size_t capacity = drivers::scan_capacity_for(lidar.assembler);
   loc::RepeatLocaliser localiser(s.repeat, s.icp.icp, s.local_map, s.elevation, base_from_sensor, capacity, source,
-                                 loc::TaughtPath(mapping::taught_route(reader)));
+                                 loc::TaughtPath(mapping::taught_route(reader), reader.metadata().taught_path_spans));
   std::string error;
   if (!localiser.start(error)) return fail(name, kExitUsage, o.map + ": " + error);
 

@@ -67,14 +67,20 @@ struct PruneResult {
 PruneResult prune(std::span<const RelativeEdge> dense, const CloudSource& clouds, const PruneConfig& config,
                   const std::function<void(const GraphProgress&)>& progress = {}, std::stop_token stop = {});
 
-// The taught route as repeat will measure it: each dense node l's position seen from the kept
-// node k behind it, pose_k * t with t where LOCALISES's ICP put l in k's frame (the mean of the
-// passing samples), instead of pose_l from the teach chain. Repeat localises against k and reads
-// its cross-track off this route; teach's chain drifts between k and l (the terrace: 12 cm
-// sideways in 2.5 m, a 4 % short stretch of ICP odometry) and the route drawn from it is off by
-// as much where no kept node is near. Kept nodes, and l without a tested passing pair (inferred
-// by the gallop), keep pose_l. `poses`: the dense nodes' poses in the map frame (one per node).
-std::vector<Eigen::Vector2d> route_seen_from_kept(const PruneResult& result, std::span<const Eigen::Isometry3d> poses);
+// The taught route as repeat will measure it, one stretch per kept node k: k itself, then each
+// dense node l up to and including the next kept node, where LOCALISES's ICP put l from k
+// (pose_k * t, t the mean of the passing samples' translations) instead of pose_l from the teach
+// chain. Repeat localises against k and reads its cross-track off k's stretch; teach's chain
+// drifts between k and l (the terrace: 12 cm sideways in 2.5 m, a 4 % short stretch of ICP
+// odometry), and a route drawn from it is off by as much where no kept node is near. The
+// stretches meet with a jump, the chain's drift between two kept nodes. An l without a passing
+// tested pair (consecutive nodes linked whatever their test said; pairs the gallop inferred)
+// keeps pose_l. `poses`: the dense nodes' poses in the map frame, one per node.
+struct KeptRoute {
+  std::vector<Eigen::Vector2d> points;  // dense nodes + kept nodes - 1 of them
+  std::vector<std::size_t> spans;       // where each kept node's stretch begins (MapMetadata::taught_path_spans)
+};
+KeptRoute route_seen_from_kept(const PruneResult& result, std::span<const Eigen::Isometry3d> poses);
 
 // Mean distance between consecutive listed nodes, from the dense chain's translations (the
 // seed's "sum of distances between successive nodes"); 0 with fewer than two nodes.

@@ -19,6 +19,12 @@ class TaughtPath {
   TaughtPath() = default;
   // Consecutive points closer than 1 mm are merged (a standing robot adds no direction).
   explicit TaughtPath(const std::vector<Eigen::Vector2d>& points);
+  // With stretches (mapping::MapMetadata::taught_path_spans): stretch i is points
+  // [spans[i], spans[i+1]) (the last to the end), as node i saw them. Invalid spans (not
+  // ascending from 0, or outside the points) are ignored: one stretch.
+  TaughtPath(const std::vector<Eigen::Vector2d>& points, const std::vector<std::size_t>& spans);
+  // Stretches (1 without spans).
+  std::size_t span_count() const noexcept { return span_first_.empty() ? 1 : span_first_.size(); }
   bool empty() const noexcept { return points_.size() < 2; }
   std::size_t size() const noexcept { return points_.size(); }
   double length() const noexcept { return cumulative_.empty() ? 0.0 : cumulative_.back(); }
@@ -31,14 +37,23 @@ class TaughtPath {
   // a robot that follows it calls this with its last along-track, so the foot point moves along
   // the route instead of jumping across it. The ends clamp as in locate() (they are the path's).
   TrackCoordinates locate_near(const Eigen::Vector2d& p, double near, double window = kFollowWindowM) const noexcept;
+  // The same within stretch `span` (< span_count()): the segments of that stretch within the
+  // window (all of its segments when none is), its ends extended like the path's.
+  TrackCoordinates locate_in_span(const Eigen::Vector2d& p, double near, std::size_t span,
+                                  double window = kFollowWindowM) const noexcept;
   // How far along the route a follower looks from its last along-track: a robot at 1 m/s
   // dead-reckons 10 m in 10 s, longer than any lost spell a repeat survives.
   static constexpr double kFollowWindowM = 10.0;
 
  private:
-  TrackCoordinates locate_in(const Eigen::Vector2d& p, std::size_t first, std::size_t last) const noexcept;
+  // Segments [first, last]; the first / last extends beyond its start / end when asked.
+  TrackCoordinates locate_in(const Eigen::Vector2d& p, std::size_t first, std::size_t last, bool extend_first,
+                             bool extend_last) const noexcept;
+  // The window's segments [first, last] around along-track `near`.
+  void window_segments(double near, double window, std::size_t& first, std::size_t& last) const noexcept;
   std::vector<Eigen::Vector2d> points_;
   std::vector<double> cumulative_;
+  std::vector<std::size_t> span_first_, span_last_;  // each stretch's segments (merged indices)
 };
 
 }  // namespace tnr::loc

@@ -58,12 +58,19 @@ struct MapMetadata {
   // from the route the robot drove, not from the chords between the kept nodes (which cut every
   // bend by up to metres). Empty in a dense map: there the nodes themselves are the route.
   std::vector<Eigen::Vector2d> taught_path;
+  // Where each node's stretch of taught_path begins (one index per node, ascending, the first
+  // 0). A pruned map draws each stretch as its node saw it: the dense nodes up to the next kept
+  // node where LOCALISES's ICP put them from this one, so repeat, localised against a node,
+  // reads its cross-track off that node's stretch only (the stretches meet with a jump: the
+  // teach chain's drift between two kept nodes). Empty: the whole path is one stretch.
+  std::vector<std::size_t> taught_path_spans;
   std::map<std::string, std::string> extra;
 
   // The metadata as the store keeps it: one key/value pair per field ("sensor", "extrinsic"
   // (16 numbers, row-major, %.17g so it reads back bit-exact), "config.icp",
   // "config.elevation", "teach_date", "tnr_version", "source_captures" (one per line),
-  // "taught_path" ("x y" per line, %.17g; absent when empty) and "extra.KEY" for each extra
+  // "taught_path" ("x y" per line, %.17g; absent when empty), "taught_path_spans" (one index
+  // per line; absent when empty) and "extra.KEY" for each extra
   // entry).
   std::map<std::string, std::string> to_key_values() const;
   // The reverse; false (with `error`) when a named field does not parse. Unknown keys that
