@@ -47,6 +47,7 @@ bool RepeatLocaliser::start(std::string& error) {
   node_ = 0;
   along_track_ = 0;  // the robot sets off from the taught start
   T_node_last_ = Eigen::Isometry3d::Identity();
+  T_node_anchor_ = Eigen::Isometry3d::Identity();
   have_pose_ = false;
   dead_reckoning_ = false;
   acquiring_ = true;
@@ -100,9 +101,15 @@ RepeatStep RepeatLocaliser::on_scan(const fw::Scan& scan, const OdometryTrack& o
   // that first scan whether or not ICP has been accepted yet: a robot that stayed "at the start"
   // until a scan matched would take a scan from 13 m down a corridor that looks like the start
   // for the start (the hallway at 2 m off the path did).
-  const Eigen::Isometry3d prior =
-      dead_reckoning_ ? Eigen::Isometry3d(T_node_last_ * odometry_delta(odometry, base_from_sensor_, last_time_s_, t))
-                      : Eigen::Isometry3d::Identity();
+  const Eigen::Isometry3d delta =
+      dead_reckoning_ ? odometry_delta(odometry, base_from_sensor_, last_time_s_, t) : Eigen::Isometry3d::Identity();
+  const Eigen::Isometry3d prior = T_node_last_ * delta;
+  // Acquisition is judged against the last *localised* pose (or the start) moved by the
+  // odometry, not against the last accepted one: a scan accepted while re-acquiring is not yet
+  // believed, and judged from it, a run of partial re-acquisitions could walk the pose any
+  // distance, one ellipsoid at a time (the hallway at 2 m off the path ended 17 deg and 1.5 m
+  // off that way).
+  const Eigen::Isometry3d anchor = T_node_anchor_ * delta;
   last_time_s_ = t;
   dead_reckoning_ = true;
   T_node_last_ = prior;  // dead reckoning unless ICP is accepted below
@@ -121,7 +128,7 @@ RepeatStep RepeatLocaliser::on_scan(const fw::Scan& scan, const OdometryTrack& o
       reject("inlier ratio below the minimum");
     } else if (r.residual > config_.max_residual_m) {
       reject("residual above the maximum");
-    } else if (acquiring_ ? !within_acquire(jump)
+    } else if (acquiring_ ? !within_acquire(anchor.inverse() * r.T_target_source)
                           : (translation_of(jump) > config_.max_jump_m || heading_angle_of(jump) > config_.max_jump_rad ||
                              tilt_angle_of(jump) > config_.max_jump_tilt_rad)) {
       reject("jump from the prior too large");
@@ -147,6 +154,7 @@ RepeatStep RepeatLocaliser::on_scan(const fw::Scan& scan, const OdometryTrack& o
       }
     }
   }
+  T_node_anchor_ = step.state == RepeatState::Localised ? T_node_last_ : anchor;
   // Node switching: once the robot has passed the next node (its position lies beyond the next
   // node along the direction the robot faced there when taught), that node is the one behind
   // it. The node's own heading, not the chord from the current node: teach also makes a node
@@ -174,6 +182,7 @@ RepeatStep RepeatLocaliser::on_scan(const fw::Scan& scan, const OdometryTrack& o
     ++counters_.node_switches;
     step.switched_node = true;
     T_node_last_ = map_.node_pose(node_).inverse() * (T_map_node_old * T_node_last_);
+    T_node_anchor_ = map_.node_pose(node_).inverse() * (T_map_node_old * T_node_anchor_);
     step.T_node_sensor = map_.node_pose(node_).inverse() * step.T_map_sensor;
   }
   step.node_index = node_;

@@ -283,6 +283,32 @@ TEST_F(TeachRepeat, ARobotNotYetLocalisedDeadReckonsFromTheStart) {
   EXPECT_EQ(wrong, 0u) << "worst along-track error " << worst << " m";
 }
 
+// Re-acquisition is judged from the last localised pose moved by the odometry, not from a scan
+// accepted while re-acquiring (not yet believed). The map from node 4 on is turned 8 deg (inside
+// the 10.3 deg acquisition ellipsoid, outside tracking's 5.7 deg), from node 12 on 16 deg, and
+// re-acquisition never completes (reacquire_scans 1000): a scan re-acquired at 8 deg must not
+// become the reference that lets one at 16 deg in (16 deg from where the odometry says).
+TEST_F(TeachRepeat, PartialReacquisitionsDoNotWalkThePoseAway) {
+  MemoryMap map = teach_map();
+  ASSERT_GT(map.poses.size(), 20u);
+  const double deg = std::numbers::pi / 180.0;
+  map = turned_from(turned_from(map, 4, Eigen::Vector3d::UnitZ(), 8.0 * deg), 12, Eigen::Vector3d::UnitZ(), 8.0 * deg);
+  loc::RepeatConfig rc = settings_->repeat;
+  rc.wait_for_next_node = true;
+  rc.reacquire_scans = 1000;
+  std::size_t reacquired = 0, at_8 = 0;
+  double worst_deg = 0;
+  ASSERT_TRUE(replay_repeat(map, rc, [&](const loc::RepeatStep& step) {
+    if (step.reason != "re-acquiring") return;
+    ++reacquired;
+    const double yaw = std::abs(std::atan2(step.icp.T_target_source.linear()(1, 0), step.icp.T_target_source.linear()(0, 0)));
+    worst_deg = std::max(worst_deg, yaw / deg);
+    at_8 += std::abs(yaw / deg - 8.0) < 1.0;
+  }));
+  EXPECT_GT(at_8, 0u) << "of " << reacquired;  // the 8 deg nodes are re-acquired ...
+  EXPECT_LT(worst_deg, rc.acquire_theta_rad / deg);  // ... the 16 deg ones never
+}
+
 TEST_F(TeachRepeat, AStartOutsideTheAcquisitionEllipsoidIsLostNotBelieved) {
   MemoryMap map = teach_map();
   loc::RepeatConfig rc = settings_->repeat;

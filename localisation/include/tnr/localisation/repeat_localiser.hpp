@@ -112,6 +112,8 @@ class RepeatLocaliser {
   bool started_ = false, have_pose_ = false, acquiring_ = true;
   bool dead_reckoning_ = false;  // the odometry has been followed since the first scan
   Eigen::Isometry3d T_node_last_ = Eigen::Isometry3d::Identity();
+  // The last localised pose (the start before any), dead-reckoned since: acquisition's reference.
+  Eigen::Isometry3d T_node_anchor_ = Eigen::Isometry3d::Identity();
   double last_time_s_ = 0, rejected_since_s_ = -1;
   int accepted_in_row_ = 0;
   std::uint64_t seed_ = 1;
