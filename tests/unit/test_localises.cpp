@@ -92,11 +92,17 @@ IcpConfig localiser_icp() {
   return c;
 }
 
+// The real pair's reference, built as LOCALISES's z_k.
+IcpTarget real_pair_reference(const IcpConfig& icp) {
+  IcpTarget z_k(icp);
+  EXPECT_EQ(z_k.build(test::real_pair().target, 1), IcpStatus::Ready);
+  return z_k;
+}
+
 TEST(Localises, RealPairLocalisesDeterministicallyOnAnyThreadCount) {
   const auto& pair = test::real_pair();
   const IcpConfig icp = localiser_icp();
-  IcpTarget z_k(icp);
-  ASSERT_EQ(z_k.build(pair.target, 1), IcpStatus::Ready);
+  const IcpTarget z_k = real_pair_reference(icp);
   LocalisesConfig cfg;
   cfg.seed = 5;
   Localises serial(icp, cfg);
@@ -122,8 +128,7 @@ TEST(Localises, ASampleRepeatWouldRefuseForItsInlierRatioFails) {
   // fails exactly the samples below it, and one just below changes nothing.
   const auto& pair = test::real_pair();
   const IcpConfig icp = localiser_icp();
-  IcpTarget z_k(icp);
-  ASSERT_EQ(z_k.build(pair.target, 1), IcpStatus::Ready);
+  const IcpTarget z_k = real_pair_reference(icp);
   LocalisesConfig cfg;
   const auto seed_only = Localises(icp, cfg).run(z_k, pair.source, pair.small_gicp);
   ASSERT_TRUE(seed_only.localises);

@@ -219,9 +219,7 @@ int run_prune(PruneOptions& o) {
     // LOCALISES's own ICP, one stretch per kept node. A map pruned again keeps the route it was
     // given, as one stretch: its stretches belonged to nodes now dropped.
     meta.taught_path_spans.clear();
-    if (!dense.reader.metadata().taught_path.empty()) {
-      meta.taught_path = mapping::taught_route(dense.reader);
-    } else {
+    if (meta.taught_path.empty()) {
       std::vector<Eigen::Isometry3d> poses;
       poses.reserve(nodes.size());
       for (const auto& n : nodes) poses.push_back(n.pose);
