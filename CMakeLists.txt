@@ -41,9 +41,13 @@ find_package(nanoflann REQUIRED)
 find_package(TBB REQUIRED)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
+pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 
-# Where the tools look for the shipped YAML files when no --config is given.
+# Where the tools look for the shipped YAML files when no --config is given: $TNR_CONFIG_DIR,
+# then the installed folder when it holds hdl32e.yaml, then this source tree's config/
+# (tools/tnr/config_dir.hpp, docs/deploy.md).
 set(TNR_CONFIG_DIR "${CMAKE_CURRENT_SOURCE_DIR}/config")
+set(TNR_SYSTEM_CONFIG_DIR "/etc/tnr")
 
 add_subdirectory(firmware_iface)
 add_subdirectory(config)
@@ -51,6 +55,10 @@ add_subdirectory(drivers)
 add_subdirectory(mapping)
 add_subdirectory(localisation)
 add_subdirectory(tools)
+
+# What `cmake --install` puts where, and the Debian package made of it (`--target package`).
+include(cmake/Install.cmake)
+include(cmake/Packaging.cmake)
 
 if(TNR_BUILD_TESTS OR TNR_BUILD_BENCHMARKS OR TNR_BUILD_FUZZERS)
   enable_testing()

@@ -52,3 +52,5 @@ drive:                     # `tnr repeat --drive`: the robot drives the taught r
     front: 0.5             # m: base origin to the front bumper
     obstacle_horizon: 4.0  # m ahead of the bumper searched
     reaction_s: 0.15       # s at the current speed: scan age + a control period
+    obstacle_min_height: 0.15  # m above the point's local ground (up to the robot's height)
+    ground_radius: 0.3     # m: the local ground is the lowest fused cell height of the elevation map this near

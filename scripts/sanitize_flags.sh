@@ -19,5 +19,7 @@ TNR_SANITIZE_FLAGS=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITH
 #    ones need the simulator's real time, which ASan's ray casting does not keep under load.
 #    Their parts run under the sanitizers on their own: the runtime's pieces in
 #    PathTracker.*, SafetyMonitor.*, ObstacleCorridor.*, LatestSlot.*, SpscRing.*, the served
-#    robot in RobotServer.*, the bus in SlcanUdpBus.*, teach and Ctrl-C in TeachRepeatCli.*.
-TNR_SANITIZE_SKIP='^(TeachRepeat\.|PruneSim\.HallwayKeepsAFractionBelowTheForest$|PruneSim\.DeterministicAndThreadCountIndependent$|Cli\.DemoTeachesPrunesAndRepeatsASimulatedRoute$|ClosedLoop\.|RepeatDriveCli\.CtrlC|TeachRepeatCli\.PrunedMapStillLocalisesTheRepeatAtItsOffset$)'
+#    robot in RobotServer.*, the bus in SlcanUdpBus.*, teach and Ctrl-C in TeachRepeatCli.*;
+#  - the Debian package's checks Package.* (tests/package/): they pack and lint the release
+#    build's binary, which a sanitized tnr is not; the config lookup and the units still run.
+TNR_SANITIZE_SKIP='^(Package\.|TeachRepeat\.|PruneSim\.HallwayKeepsAFractionBelowTheForest$|PruneSim\.DeterministicAndThreadCountIndependent$|Cli\.DemoTeachesPrunesAndRepeatsASimulatedRoute$|ClosedLoop\.|RepeatDriveCli\.CtrlC|TeachRepeatCli\.PrunedMapStillLocalisesTheRepeatAtItsOffset$)'

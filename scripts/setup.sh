@@ -8,8 +8,12 @@ TNR_PACKAGES=(
   libeigen3-dev libboost-dev libpcap-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libnanoflann-dev libtbb-dev libsqlite3-dev libpng-dev zlib1g-dev
+  libsystemd-dev  # sd_notify: READY and the watchdog under systemd (tools/runtime/service_notifier.hpp)
   tcpdump   # an independent reader for the pcap-writer test (Wireshark's format)
   ccache    # compiler cache: a later build on the same machine reuses what an earlier one compiled
+  dpkg-dev file  # the Debian package (scripts/package.sh): CPack's dpkg-shlibdeps finds its Depends
+  lintian   # the package test's lint (tests/package/)
+  systemd   # systemd-analyze verify for the units' test (packaging/systemd/)
 )
 if [[ "${TNR_WITH_FUZZ:-0}" == 1 ]]; then
   TNR_PACKAGES+=(clang-14 libclang-rt-14-dev)

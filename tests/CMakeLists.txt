@@ -8,9 +8,13 @@ if(TNR_BUILD_TESTS)
   # One executable per area keeps link times short on two cores.
   function(tnr_add_test name)
     add_executable(${name} ${ARGN})
-    target_link_libraries(${name} PRIVATE tnr_test_support GTest::gtest GTest::gtest_main)
+    target_link_libraries(${name} PRIVATE tnr_test_environment tnr_test_support GTest::gtest GTest::gtest_main)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
   endfunction()
+
+  # TNR_CONFIG_DIR = the source tree's config/ in every test process (support/test_environment.cpp).
+  add_library(tnr_test_environment OBJECT support/test_environment.cpp)
+  target_compile_definitions(tnr_test_environment PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")
 
   add_library(tnr_test_support STATIC support/test_support.cpp support/alloc_counter.cpp
     support/capture_builder.cpp support/synthetic_packets.cpp support/sim_pass.cpp)
@@ -77,13 +81,16 @@ if(TNR_BUILD_TESTS)
   target_link_libraries(test_teach_repeat PRIVATE tnr::localisation tnr_sim)
   target_compile_definitions(test_teach_repeat PRIVATE TNR_BUILD_DIR="${PROJECT_BINARY_DIR}" TNR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   tnr_add_test(test_runtime unit/test_path_tracker.cpp unit/test_safety_monitor.cpp unit/test_handoffs.cpp
-               unit/test_obstacle_corridor.cpp)
+               unit/test_obstacle_corridor.cpp unit/test_status_server.cpp unit/test_service_notifier.cpp
+               cli/test_status_cli.cpp)
   target_link_libraries(test_runtime PRIVATE tnr_runtime Threads::Threads)
   tnr_add_test(test_closed_loop unit/test_closed_loop.cpp cli/test_repeat_drive_cli.cpp)
   target_link_libraries(test_closed_loop PRIVATE tnr_runtime tnr_sim Threads::Threads)
   tnr_add_test(test_cli cli/test_cli.cpp cli/test_sim_cli.cpp cli/test_base_cli.cpp cli/test_base_record_cli.cpp cli/test_record_cli.cpp cli/test_sim_serve_cli.cpp)
   target_link_libraries(test_cli PRIVATE tnr_sim)
   target_compile_definitions(test_cli PRIVATE TNR_BUILD_DIR="${PROJECT_BINARY_DIR}" TNR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # The configuration lookup, the systemd units and the Debian package (docs/deploy.md).
+  add_subdirectory(package)
 endif()
 
 if(TNR_BUILD_BENCHMARKS)

@@ -1,13 +1,19 @@
 # Executables: `tnr`, one CLI with git-style subcommands; the simulator library (sim/).
 add_subdirectory(sim)
+# Where the shipped YAML files are found without --config ($TNR_CONFIG_DIR, /etc/tnr, the source
+# tree's config/: tnr/config_dir.hpp). Its own small library, so any target can share the rule.
+add_library(tnr_config_dir STATIC tnr/config_dir.cpp)
+target_include_directories(tnr_config_dir PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(tnr_config_dir PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}"
+  TNR_SYSTEM_CONFIG_DIR="${TNR_SYSTEM_CONFIG_DIR}")
+
 # The wiring from config files to driver and algorithm settings, shared with the tests.
 add_library(tnr_wiring STATIC tnr/lidar_settings.cpp tnr/base_settings.cpp
   tnr/cloud_files.cpp tnr/png_image.cpp tnr/elevation_settings.cpp tnr/icp_settings.cpp
   tnr/teach_repeat_settings.cpp)
 target_include_directories(tnr_wiring PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# cloud_files.cpp: `pcap://FILE#N` decodes with the shipped config/hdl32e.yaml.
-target_compile_definitions(tnr_wiring PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")
-target_link_libraries(tnr_wiring PUBLIC tnr::drivers tnr::config Eigen3::Eigen tnr::mapping tnr::localisation PRIVATE Boost::headers PkgConfig::PNG)
+# cloud_files.cpp: `pcap://FILE#N` decodes with the shipped hdl32e.yaml (tnr_config_dir's rule).
+target_link_libraries(tnr_wiring PUBLIC tnr_config_dir tnr::drivers tnr::config Eigen3::Eigen tnr::mapping tnr::localisation PRIVATE Boost::headers PkgConfig::PNG)
 
 # The allocation counter (global operator new replaced, counted in all and per thread): linked
 # into the tnr executable, whose runtime reports it, and into every test executable.
@@ -29,11 +35,12 @@ add_library(tnr_runtime STATIC
   runtime/obstacle_corridor.cpp
   runtime/control_loop.cpp
   runtime/closed_loop_repeat.cpp
+  runtime/status_server.cpp
+  runtime/service_notifier.cpp
 )
 target_include_directories(tnr_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(tnr_runtime PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")
 target_link_libraries(tnr_runtime PUBLIC tnr_wiring tnr::drivers tnr::localisation CLI11::CLI11 nlohmann_json::nlohmann_json
-  Threads::Threads)
+  Threads::Threads PRIVATE PkgConfig::SYSTEMD)
 
 add_executable(tnr
   tnr/main.cpp
@@ -53,9 +60,10 @@ add_executable(tnr
   tnr/cmd_repeat.cpp
   tnr/repeat_drive.cpp
   tnr/cmd_eval.cpp
+  tnr/cmd_status.cpp
 )
 target_include_directories(tnr PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(tnr PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_DIR}" TNR_VERSION="${PROJECT_VERSION}"
+target_compile_definitions(tnr PRIVATE TNR_VERSION="${PROJECT_VERSION}"
   TNR_DEMO_CAPTURE="${PROJECT_SOURCE_DIR}/tests/data/kitware-veloview-monterey/monterey-first-100-packets.pcap")
 target_link_libraries(tnr PRIVATE tnr_alloc_counter tnr_runtime tnr_sim tnr_wiring tnr::drivers tnr::config tnr::mapping tnr::localisation
   CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -53,7 +53,7 @@ bool RepeatLocaliser::start(std::string& error) {
   acquiring_ = true;
   rejected_since_s_ = -1;
   accepted_in_row_ = 0;
-  if (map_.node_count() > 1) prefetcher_->request(1);
+  if (next_node(0) < map_.node_count()) prefetcher_->request(next_node(0));
   started_ = true;
   return true;
 }
@@ -72,6 +72,7 @@ bool RepeatLocaliser::within_acquire(const Eigen::Isometry3d& jump) const noexce
 
 RepeatStep RepeatLocaliser::on_scan(const fw::Scan& scan, const OdometryTrack& odometry) noexcept {
   RepeatStep step;
+  step.lap = static_cast<std::uint32_t>(counters_.laps);
   ++counters_.scans;
   const double t = scan.info().end_time_s;
   step.time_s = t;
@@ -136,6 +137,10 @@ RepeatStep RepeatLocaliser::on_scan(const fw::Scan& scan, const OdometryTrack& o
       reject("jump from the prior too large");
     } else {
       ++accepted_in_row_;
+      // The scan was fused into the rolling elevation map at its prior; a jump only acquisition
+      // accepts leaves every cell fused so far that far off (a 0.2 m step in z stands the same
+      // ground 0.2 m above itself: an "obstacle" that never decays). Start the map over.
+      if (acquiring_ && elevation_off(jump)) builder_.reset();
       T_node_last_ = r.T_target_source;
       step.T_node_sensor = r.T_target_source;
       step.T_map_sensor = map_.node_pose(node_) * r.T_target_source;
@@ -157,36 +162,7 @@ RepeatStep RepeatLocaliser::on_scan(const fw::Scan& scan, const OdometryTrack& o
     }
   }
   T_node_anchor_ = step.state == RepeatState::Localised ? T_node_last_ : anchor;
-  // Node switching: once the robot has passed the next node (its position lies beyond the next
-  // node along the direction the robot faced there when taught), that node is the one behind
-  // it. The node's own heading, not the chord from the current node: teach also makes a node
-  // for a turn of 5 deg (pitching onto a ramp included), a few centimetres after the last one,
-  // and the chord between two such nodes points anywhere (the underpass: sideways, and the
-  // robot never "passed" the next node again).
-  while (node_ + 1 < map_.node_count()) {
-    const Eigen::Vector3d here = step.T_map_sensor.translation();
-    const Eigen::Isometry3d T_map_next = map_.node_pose(node_ + 1);
-    const Eigen::Vector2d forward = (T_map_next.linear() * base_from_sensor_.linear().transpose()).col(0).head<2>();
-    if (forward.squaredNorm() < 1e-9 || (here - T_map_next.translation()).head<2>().dot(forward) < 0) break;
-    const Eigen::Isometry3d T_map_node_old = map_.node_pose(node_);
-    std::string_view error;
-    const PrefetchStatus ps = prefetcher_->take(node_ + 1, target_, config_.wait_for_next_node, error);
-    if (ps == PrefetchStatus::Pending) {
-      ++counters_.switches_deferred;
-      break;
-    }
-    if (ps == PrefetchStatus::Failed) {
-      ++counters_.load_failures;  // stays on the current node; lost once it no longer matches
-      break;
-    }
-    node_ = node_ + 1;
-    if (node_ + 1 < map_.node_count()) prefetcher_->request(node_ + 1);
-    ++counters_.node_switches;
-    step.switched_node = true;
-    T_node_last_ = map_.node_pose(node_).inverse() * (T_map_node_old * T_node_last_);
-    T_node_anchor_ = map_.node_pose(node_).inverse() * (T_map_node_old * T_node_anchor_);
-    step.T_node_sensor = map_.node_pose(node_).inverse() * step.T_map_sensor;
-  }
+  switch_nodes(step);
   step.node_index = node_;
   step.node_id = map_.node_id(node_);
   // Near the last along-track (the robot set off from the taught start): where the route passes
@@ -198,6 +174,63 @@ RepeatStep RepeatLocaliser::on_scan(const fw::Scan& scan, const OdometryTrack& o
                    : path_.locate_near(step.T_map_sensor.translation().head<2>(), along_track_);
   along_track_ = step.track.along_track;
   return step;
+}
+
+bool RepeatLocaliser::elevation_off(const Eigen::Isometry3d& jump) noexcept {
+  return std::abs(jump.translation().z()) > kElevationResetZM || translation_of(jump) > kElevationResetM ||
+         tilt_angle_of(jump) > kElevationResetTiltRad;
+}
+
+std::size_t RepeatLocaliser::next_node(std::size_t index) const noexcept {
+  const std::size_t n = map_.node_count();
+  if (index + 1 < n) return index + 1;
+  return config_.closed_route && n > 1 ? 0 : n;
+}
+
+// Node switching: once the robot has passed the next node (its position lies beyond the next
+// node along the direction the robot faced there when taught), that node is the one behind
+// it. The node's own heading, not the chord from the current node: teach also makes a node
+// for a turn of 5 deg (pitching onto a ramp included), a few centimetres after the last one,
+// and the chord between two such nodes points anywhere (the underpass: sideways, and the
+// robot never "passed" the next node again). At most one lap of switches per scan.
+void RepeatLocaliser::switch_nodes(RepeatStep& step) noexcept {
+  for (std::size_t hops = 0; hops < map_.node_count(); ++hops) {
+    const std::size_t next = next_node(node_);
+    if (next >= map_.node_count()) break;
+    const Eigen::Vector3d here = step.T_map_sensor.translation();
+    const Eigen::Isometry3d T_map_next = map_.node_pose(next);
+    const Eigen::Vector2d forward = (T_map_next.linear() * base_from_sensor_.linear().transpose()).col(0).head<2>();
+    if (forward.squaredNorm() < 1e-9 || (here - T_map_next.translation()).head<2>().dot(forward) < 0) break;
+    const Eigen::Isometry3d T_map_node_old = map_.node_pose(node_);
+    std::string_view error;
+    const PrefetchStatus ps = prefetcher_->take(next, target_, config_.wait_for_next_node, error);
+    if (ps == PrefetchStatus::Pending) {
+      ++counters_.switches_deferred;
+      break;
+    }
+    if (ps == PrefetchStatus::Failed) {
+      ++counters_.load_failures;  // stays on the current node; lost once it no longer matches
+      break;
+    }
+    if (next < node_) {  // round the closed route's seam: a new lap from the start
+      ++counters_.laps;
+      along_track_ = 0;
+      // The map frame jumps here by teach's drift round the loop (the loop world: 0.48 m in z
+      // over 86 m, until seed 002's loop closing), so the pose carried over through it is off
+      // by that much: node 0 re-acquires it within the prune ellipsoid, as at the start, and
+      // the rolling elevation map, fused in the last node's frame, starts over.
+      acquiring_ = true;
+      builder_.reset();
+    }
+    node_ = next;
+    if (next_node(node_) < map_.node_count()) prefetcher_->request(next_node(node_));
+    ++counters_.node_switches;
+    step.switched_node = true;
+    T_node_last_ = map_.node_pose(node_).inverse() * (T_map_node_old * T_node_last_);
+    T_node_anchor_ = map_.node_pose(node_).inverse() * (T_map_node_old * T_node_anchor_);
+    step.T_node_sensor = map_.node_pose(node_).inverse() * step.T_map_sensor;
+  }
+  step.lap = static_cast<std::uint32_t>(counters_.laps);  // after any wrap above
 }
 
 }  // namespace tnr::loc

@@ -1,11 +1,15 @@
 // obstacle_ahead: which classified points of a scan stop the robot. A box on the path does; the
 // same box beside the corridor, a bridge deck overhead (seed 002's gap: passable), ground seen
 // in a cell that was once vertical, and traversable ground do not. The corridor follows a bend.
+// Heights are measured from the elevation map's local ground: a ramp rising ahead is no
+// obstacle, a box standing on it is.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "runtime/obstacle_corridor.hpp"
+#include "tnr/mapping/elevation_map.hpp"
 
 namespace {
 
@@ -109,6 +113,50 @@ TEST(ObstacleCorridor, TheCorridorFollowsTheBendAndTheOffset) {
   // the corridor's 0.34 m half-width.
   q.offset_m = 0.8;
   EXPECT_EQ(obstacle_ahead(c, q, path, SafetyConfig{}).points, 0u);
+}
+
+// A ramp rising at 10 degrees from x = 3 m: the underpass's crease, where the ramp's surface
+// stands over 0.15 m above the plane of a robot still on the flat 1 m on.
+double ramp_z(double x) { return x < 3.0 ? 0.0 : (x - 3.0) * std::tan(10.0 * M_PI / 180.0); }
+
+void add_ramp(std::vector<Eigen::Vector3f>& out, const CorridorQuery& q) {
+  for (double x = 0.0; x <= 8.0; x += 0.05)
+    for (double y = -1.5; y <= 1.5; y += 0.05)
+      out.push_back((q.T_map_sensor.inverse() * Eigen::Vector3d(x, y, ramp_z(x))).cast<float>());
+}
+
+TEST(ObstacleCorridor, ARampRisingAheadIsGroundAndABoxStandingOnItIsAnObstacle) {
+  const CorridorQuery q = query_at(1.0, 0.0, 0.0);
+  std::vector<Eigen::Vector3f> scan;
+  add_ramp(scan, q);
+  tnr::mapping::ElevationMap map(tnr::mapping::ElevationMapConfig{});
+  map.move_to(Eigen::Vector2d(1.0, 0.0));
+  map.insert(scan, q.T_map_sensor);
+  map.classify();
+  // The ramp's surface 1-3 m up the slope, labelled edge as the crease's cells were.
+  FeatureCloud ramp(4000);
+  for (double x = 4.0; x <= 6.0; x += 0.1)
+    for (double y = -0.2; y <= 0.2; y += 0.1)
+      ramp.push((q.T_map_sensor.inverse() * Eigen::Vector3d(x, y, ramp_z(x))).cast<float>(), PointClass::Edge);
+  EXPECT_GT(obstacle_ahead(ramp, q, kStraight, SafetyConfig{}).points, 0u);  // from the robot's plane: a wall
+  EXPECT_EQ(obstacle_ahead(ramp, q, kStraight, SafetyConfig{}, &map).points, 0u);
+  ASSERT_TRUE(tnr::runtime::local_ground_z(map, {5.0, 0.0}, 0.3).has_value());
+  // The lowest cell within 0.3 m: 0.25-0.35 m down the slope (its fused height is its mean).
+  EXPECT_NEAR(*tnr::runtime::local_ground_z(map, {5.0, 0.0}, 0.3), ramp_z(4.7), 0.03);
+  // A box 0.2-0.6 m tall standing on the ramp at 4.5 m.
+  FeatureCloud box(4000);
+  std::vector<Eigen::Vector3f> box_points;
+  for (double dy = -0.3; dy <= 0.3; dy += 0.05)
+    for (double z = 0.0; z <= 0.6; z += 0.05) {
+      const Eigen::Vector3d p(4.5, dy, ramp_z(4.5) + z);
+      box_points.push_back((q.T_map_sensor.inverse() * p).cast<float>());
+      if (z >= 0.2) box.push(box_points.back(), PointClass::Vertical);
+    }
+  map.insert(box_points, q.T_map_sensor);
+  map.classify();
+  const auto ob = obstacle_ahead(box, q, kStraight, SafetyConfig{}, &map);
+  EXPECT_GT(ob.points, 0u);
+  EXPECT_NEAR(ob.distance_m, 4.5 - 1.0 - 0.5, 1e-3);
 }
 
 }  // namespace

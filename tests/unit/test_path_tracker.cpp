@@ -157,4 +157,18 @@ TEST(PathTracker, FollowsTheTaughtSpeedProfileAboveTheMinimum) {
   EXPECT_NEAR(tracker.step({4.0, 0.0}, 0.0, 0, 4.0).v_m_s, 0.5, 1e-9);
 }
 
+TEST(PathTracker, TheEndOfALapWithLapsStillToDriveIsNeitherBrakedForNorTheEnd) {
+  TrackerConfig c;
+  c.max_speed_m_s = 0.7;
+  const tnr::loc::TaughtPath path(bend_path(0.0));
+  const PathTracker tracker(c, path, SpeedProfile({0.0}, {1.5}), 0.0);
+  const Eigen::Vector2d end = path.points().back();
+  const auto last_lap = tracker.step(end - Eigen::Vector2d(0, 0.1), M_PI / 2, 0, 14.5);
+  const auto more = tracker.step(end - Eigen::Vector2d(0, 0.1), M_PI / 2, 0, 14.5, 2);
+  EXPECT_TRUE(last_lap.completed);
+  EXPECT_FALSE(more.completed);
+  EXPECT_NEAR(more.v_m_s, 0.7, 1e-9);  // full speed through the seam
+  EXPECT_NEAR(more.remaining_m, last_lap.remaining_m + 2 * path.length(), 1e-9);
+}
+
 }  // namespace

@@ -1,5 +1,6 @@
 #include "runtime/closed_loop_repeat.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <thread>
@@ -20,20 +21,26 @@ class PerceptionSink final : public drivers::ScanSink {
  public:
   PerceptionSink(loc::RepeatLocaliser& localiser, const loc::TaughtPath& path, ControlShared& shared,
                  const ClosedLoopOptions& options, const Eigen::Isometry3d& base_from_sensor,
-                 const ClosedLoopRepeat::ScanObserver& observe, ClosedLoopResult& result, std::size_t scan_capacity)
+                 const ClosedLoopRepeat::ScanObserver& observe, ClosedLoopResult& result)
       : localiser_(localiser), path_(path), shared_(shared), options_(options), base_from_sensor_(base_from_sensor),
-        observe_(observe), result_(result), track_(options.odometry_capacity), labelled_(scan_capacity) {
+        observe_(observe), result_(result), track_(options.odometry_capacity) {
     track_.set_max_extrapolation_s(kOdometryLead_s);
   }
 
   void on_scan(fw::Scan& scan) override {
     if (scan.empty()) return;
     const double t = scan.info().end_time_s;
+    const double received_s = utc_now_s();
+    result_.scan_queue_ms.add((received_s - t) * 1000.0);
     if (!cover(t)) {
       ++result_.scans_without_odometry;
       return;
     }
+    const double covered_s = utc_now_s();
+    result_.odometry_wait_ms.add((covered_s - received_s) * 1000.0);
     const loc::RepeatStep step = localiser_.on_scan(scan, track_);
+    const double localised_s = utc_now_s();
+    result_.localise_ms.add((localised_s - covered_s) * 1000.0);
     have_pose_ = have_pose_ || step.localised;
     PerceptionOutput out;
     out.scan_time_s = t;
@@ -42,6 +49,7 @@ class PerceptionSink final : public drivers::ScanSink {
     out.lost = step.state == loc::RepeatState::Lost && have_pose_;
     out.node_index = static_cast<std::uint32_t>(step.node_index);
     out.node_id = step.node_id;
+    out.lap = step.lap;
     const Eigen::Isometry3d T_map_base = step.T_map_sensor * base_from_sensor_.inverse();
     out.map_x_m = T_map_base.translation().x();
     out.map_y_m = T_map_base.translation().y();
@@ -61,15 +69,21 @@ class PerceptionSink final : public drivers::ScanSink {
     if (have_pose_) {
       // Every point of the scan (not the ICP's downsampled cloud, whose points sit anywhere in
       // their 0.25 m voxel), classed by the cell of the elevation map it falls in.
-      labelled_.clear();
-      localiser_.elevation().label_points(localiser_.last_points(), step.T_map_sensor, labelled_);
-      const ObstacleAhead ob = obstacle_ahead(labelled_, q, path_, options_.drive.safety);
+      const ObstacleAhead ob =
+          obstacle_ahead(localiser_.last_points(), localiser_.elevation(), q, path_, options_.drive.safety);
       out.obstacle_distance_m = ob.distance_m;
       out.obstacle_x_m = ob.nearest_xy.x();
       out.obstacle_y_m = ob.nearest_xy.y();
     }
     out.scans = ++result_.scans;
+    localised_scans_ += step.localised;
+    out.localised_scans = localised_scans_;
+    out.inlier_ratio = step.icp.inlier_ratio;
+    out.residual_m = step.icp.residual;
     out.published_s = utc_now_s();
+    scan_to_pose_max_ms_ = std::max(scan_to_pose_max_ms_, (out.published_s - t) * 1000.0);
+    out.scan_to_pose_max_ms = scan_to_pose_max_ms_;
+    result_.obstacle_ms.add((out.published_s - localised_s) * 1000.0);
     shared_.perception.publish(out);
     // The scan's end is its last firing, stamped on the host clock by the kernel's receive time.
     result_.scan_to_pose_ms.add((out.published_s - t) * 1000.0);
@@ -105,9 +119,9 @@ class PerceptionSink final : public drivers::ScanSink {
   const ClosedLoopRepeat::ScanObserver& observe_;
   ClosedLoopResult& result_;
   loc::OdometryTrack track_;
-  mapping::FeatureCloud labelled_;  // the scan's points with their cells' classes
   bool have_pose_ = false;
-  std::uint64_t allocations_at_start_ = 0;
+  std::uint64_t allocations_at_start_ = 0, localised_scans_ = 0;
+  double scan_to_pose_max_ms_ = 0;
 };
 
 }  // namespace
@@ -134,8 +148,7 @@ ClosedLoopResult ClosedLoopRepeat::run(const std::string& lidar_uri, const tools
   }
   drivers::Hdl32eDriver driver(*opened.source, lidar.decoder, lidar.assembler);
   SafetyMonitor safety(options_.drive.safety, options_.off_path_m, base.limits.max_a_m_s2, options_.drive.max_stops);
-  PerceptionSink sink(localiser_, path_, shared_, options_, base_from_sensor_, observe, result,
-                      drivers::scan_capacity_for(lidar.assembler));
+  PerceptionSink sink(localiser_, path_, shared_, options_, base_from_sensor_, observe, result);
   shared_.last_lidar_packet_s.store(utc_now_s());  // the sensor gets lidar_silent_s to start
   ControlLoop control(options_.drive, bus, base, tracker_, safety, shared_);
   control.start();
@@ -146,6 +159,7 @@ ClosedLoopResult ClosedLoopRepeat::run(const std::string& lidar_uri, const tools
       break;
     }
     const drivers::DriverStep st = driver.poll(sink, std::chrono::milliseconds(20));
+    shared_.perception_alive_s.store(utc_now_s(), std::memory_order_release);
     const std::uint64_t now_packets = opened.source->counters().data_packets;
     if (now_packets != packets) {
       packets = now_packets;

@@ -35,6 +35,9 @@ struct ClosedLoopResult {
   ControlReport control;
   std::vector<StopRecord> stops;
   LatencyHistogram scan_to_pose_ms;  // a scan's last packet received -> its pose published
+  // ... in its parts: last packet -> perception has the scan (assembly, the thread busy with
+  // the one before), the wait for odometry covering its end, the localiser, the obstacle rule.
+  LatencyHistogram scan_queue_ms, odometry_wait_ms, localise_ms, obstacle_ms;
   std::uint64_t scans = 0, scans_without_odometry = 0;
   std::uint64_t perception_allocations_after_start = 0;
   std::string error;       // why the run could not start or ended early (lidar source failed)

@@ -140,8 +140,13 @@ void ControlLoop::tick(double now) noexcept {
   double x = 0, y = 0, yaw = 0;
   TrackerCommand cmd;
   const bool have_pose = acquired_ && pose_now(p, x, y, yaw);
+  if (p.lap != lap_) {  // round a closed route's seam: the along-track starts over
+    lap_ = p.lap;
+    along_hint_m_ = p.along_track_m;
+    report_.laps_completed = std::min<std::uint32_t>(lap_, static_cast<std::uint32_t>(config_.laps));
+  }
   if (have_pose) {
-    cmd = tracker_.step({x, y}, yaw, p.node_index, along_hint_m_);
+    cmd = tracker_.step({x, y}, yaw, p.node_index, along_hint_m_, config_.laps - 1 - static_cast<int>(lap_));
     along_hint_m_ = cmd.track.along_track;
   }
   // The measured speed: the wheels' mean (what the base does, not what was asked).
@@ -165,7 +170,8 @@ void ControlLoop::tick(double now) noexcept {
   if (acquired_) may_drive = safety_.update(in);
   else if (in.base_fault || in.operator_stop) safety_.update(in);  // latches: the run ends unmoved
 
-  completed_ = completed_ || (acquired_ && cmd.completed);
+  // The last lap ends at the route's end; a localiser past the seam once more is past it too.
+  completed_ = completed_ || (acquired_ && (cmd.completed || static_cast<int>(lap_) >= config_.laps));
   const bool drive = acquired_ && may_drive && !completed_ && running_;
   if (drive) {
     const drivers::BaseLimits& lim = driver_.config().limits;
@@ -187,6 +193,7 @@ void ControlLoop::tick(double now) noexcept {
     if (completed_since_s_ < 0) completed_since_s_ = now;
     if (at_rest && now - completed_since_s_ > 0.5) {
       report_.completed = true;
+      report_.laps_completed = static_cast<std::uint32_t>(config_.laps);
       finished_.store(true, std::memory_order_release);
     }
   }
@@ -208,6 +215,7 @@ void ControlLoop::tick(double now) noexcept {
   s.finished = finished_.load(std::memory_order_relaxed);
   s.causes = safety_.causes();
   s.node_index = p.node_index;
+  s.lap = lap_;
   s.along_track_m = cmd.track.along_track;
   s.cross_track_m = cmd.track.cross_track;
   s.lateral_error_m = cmd.lateral_error_m;
@@ -219,6 +227,7 @@ void ControlLoop::tick(double now) noexcept {
   s.obstacle_x_m = p.obstacle_x_m;
   s.obstacle_y_m = p.obstacle_y_m;
   s.stops = safety_.stops().size();
+  if (!safety_.stops().empty()) s.last_stop_reason = static_cast<std::uint32_t>(safety_.stops().back().reason);
   s.ticks = report_.ticks + report_.pose_ticks;
   shared_.status.publish(s);
 }

@@ -36,12 +36,13 @@ struct ControlStatus {
   bool completed = false;  // reached the route's end
   bool finished = false;   // the loop has ended (completed, latched stop, gave up)
   std::uint32_t causes = 0;
-  std::uint32_t node_index = 0;
+  std::uint32_t node_index = 0, lap = 0;
   double along_track_m = 0, cross_track_m = 0, lateral_error_m = 0;
   double v_cmd_m_s = 0, w_cmd_rad_s = 0, speed_m_s = 0;
   double distance_m = 0;
   double obstacle_distance_m = 1e300, obstacle_x_m = 0, obstacle_y_m = 0;  // the nearest ahead, map frame
   std::uint64_t stops = 0, ticks = 0;
+  std::uint32_t last_stop_reason = 0xffffffffu;  // StopReason of the newest stop; all ones: none yet
 };
 
 struct ControlShared {
@@ -50,6 +51,7 @@ struct ControlShared {
   LatestSlot<ControlStatus> status;              // control -> anyone
   std::atomic<double> last_lidar_packet_s{0};    // perception's I/O -> control
   std::atomic<bool> operator_stop{false};        // Ctrl-C / SIGTERM
+  std::atomic<double> perception_alive_s{0};     // perception's loop, each pass (UTC s): the watchdog's
   explicit ControlShared(std::size_t odometry_capacity) : odometry(odometry_capacity) {}
 };
 
@@ -62,6 +64,7 @@ struct ControlReport {
   double started_s = 0, ended_s = 0, first_drive_s = -1;
   double distance_m = 0;
   bool completed = false, gave_up = false, never_localised = false;
+  std::uint32_t laps_completed = 0;  // laps round a closed route finished (the last: completed)
   std::uint64_t allocations_after_start = 0;
   bool allocations_counted = false;
   std::uint32_t base_faults = 0;  // the driver's fault bits seen
@@ -108,6 +111,7 @@ class ControlLoop {
   bool pose_pending_ = false;  // a new pose not yet used by a demand frame
   double pose_published_s_ = 0;
   double along_hint_m_ = 0;
+  std::uint32_t lap_ = 0;  // the perception's lap the hint belongs to
   bool acquired_ = false, completed_ = false, running_ = false;
   double completed_since_s_ = -1, started_s_ = 0;
   double last_x_ = 0, last_y_ = 0;

@@ -30,6 +30,12 @@ struct SafetyConfig {
   double front_m = 0.5;             // base origin to the front bumper
   double obstacle_horizon_m = 4.0;  // how far ahead the corridor is searched
   double reaction_s = 0.15;         // scan age + one control period, at the current speed
+  // A point is an obstacle between this height above its local ground and the robot's height.
+  double obstacle_min_height_m = 0.15;
+  // Its local ground: the lowest fused cell height of the elevation map within this radius of it
+  // (a box's foot, the ramp's own surface). Not the robot's plane: a ramp rising ahead of a
+  // robot still on the flat stood 0.15 m above that plane 1 m on (docs/closed_loop.md).
+  double ground_radius_m = 0.3;
 };
 
 struct DriveConfig {
@@ -39,6 +45,7 @@ struct DriveConfig {
   double acquire_timeout_s = 15.0;  // never localised this long after the start: the run ends, not driven
   double give_up_after_s = 60.0;    // one stop lasting this long ends the run (not completed)
   std::size_t max_stops = 256;      // stop records kept (the rest counted)
+  int laps = 1;                     // a closed route driven round this many times (--laps)
 };
 
 }  // namespace tnr::runtime

@@ -8,22 +8,61 @@ namespace {
 constexpr std::size_t kWholePath = static_cast<std::size_t>(-1);  // point_at over every stretch
 }  // namespace
 
-ObstacleAhead obstacle_ahead(const mapping::FeatureCloud& cloud, const CorridorQuery& q, const loc::TaughtPath& path,
-                             const SafetyConfig& c) noexcept {
+std::optional<float> local_ground_z(const mapping::ElevationMap& map, const Eigen::Vector2d& xy,
+                                    double radius_m) noexcept {
+  const double step = map.config().resolution_m;
+  const int n = static_cast<int>(std::floor(radius_m / step));
+  std::optional<float> lowest;
+  for (int i = -n; i <= n; ++i)
+    for (int j = -n; j <= n; ++j) {
+      if (i * i + j * j > n * n) continue;
+      const auto cell = map.cell_at(xy + step * Eigen::Vector2d(i, j));
+      if (cell && (!lowest || cell->height < *lowest)) lowest = cell->height;
+    }
+  return lowest;
+}
+
+namespace {
+
+// How far across the robot (its base frame's y) the corridor reaches over the horizon: the
+// reference path's points ahead, sampled every 0.25 m, widened by the offset, the half-width
+// and a margin for the sampling and the tilt. Walls beside the route fall outside it at the
+// cost of one transform, not of a search along the path each.
+void corridor_y_bounds(const CorridorQuery& q, const loc::TaughtPath& path, const SafetyConfig& c, float& lo,
+                       float& hi) noexcept {
+  const Eigen::Isometry3d T_base_map = (q.T_map_sensor * q.base_from_sensor.inverse()).inverse();
+  const double z = (q.T_map_sensor * q.base_from_sensor.inverse()).translation().z();
+  double y_lo = 0, y_hi = 0;
+  for (double s = q.along_m; s <= q.along_m + c.front_m + c.obstacle_horizon_m + 0.25; s += 0.25) {
+    const Eigen::Vector2d p = path.point_at(s, kWholePath);
+    const double y = (T_base_map * Eigen::Vector3d(p.x(), p.y(), z)).y();
+    y_lo = std::min(y_lo, y);
+    y_hi = std::max(y_hi, y);
+  }
+  const double widen = std::abs(q.offset_m) + c.corridor_half_width_m + 0.3;
+  lo = static_cast<float>(y_lo - widen);
+  hi = static_cast<float>(y_hi + widen);
+}
+
+// The rule over the points of a scan (sensor frame) and their class (`class_of(i, xy)`, xy the
+// point in the map frame): only what passes the cheap box in the base frame is classed.
+template <class ClassOf>
+ObstacleAhead scan_corridor(std::span<const Eigen::Vector3f> points, ClassOf class_of, const CorridorQuery& q,
+                            const loc::TaughtPath& path, const SafetyConfig& c, const mapping::ElevationMap* ground) noexcept {
   ObstacleAhead out;
   const Eigen::Isometry3f base_from_sensor = q.base_from_sensor.cast<float>();
   const Eigen::Isometry3f map_from_sensor = q.T_map_sensor.cast<float>();
   const double reach = c.front_m + c.obstacle_horizon_m;
-  const auto points = cloud.points();
-  const auto classes = cloud.classes();
+  float y_lo = 0, y_hi = 0;
+  corridor_y_bounds(q, path, c, y_lo, y_hi);
   for (std::size_t i = 0; i < points.size(); ++i) {
-    if (classes[i] != mapping::PointClass::Vertical && classes[i] != mapping::PointClass::Edge) continue;
-    // A cheap box in the base frame first; the path coordinates only for what is left.
+    // A cheap box in the base frame first; the class and the path coordinates only for what is left.
     const Eigen::Vector3f b = base_from_sensor * points[i];
-    if (b.z() < 0.15f || b.z() > q.robot_height_m || b.x() < 0.0f || b.x() > reach + 1.0 ||
-        std::abs(b.y()) > reach)
-      continue;
-    const Eigen::Vector2d xy = (map_from_sensor * points[i]).head<2>().cast<double>();
+    if (b.x() < 0.0f || b.x() > reach + 1.0 || b.y() < y_lo || b.y() > y_hi) continue;
+    const Eigen::Vector3f p_map = map_from_sensor * points[i];
+    const Eigen::Vector2d xy = p_map.head<2>().cast<double>();
+    const mapping::PointClass cls = class_of(i, xy);
+    if (cls != mapping::PointClass::Vertical && cls != mapping::PointClass::Edge) continue;
     // On the whole route near the robot, not the current node's stretch: a point metres ahead
     // lies on a later stretch, and the stretches meet within centimetres.
     const loc::TrackCoordinates at = path.locate_near(xy, q.along_m);
@@ -34,6 +73,10 @@ ObstacleAhead obstacle_ahead(const mapping::FeatureCloud& cloud, const CorridorQ
     // near points a metre off the route (a door frame 1.3 m to the side measured 0.6 m).
     const double off = std::copysign((xy - path.point_at(at.along_track, kWholePath)).norm(), at.cross_track);
     if (std::abs(off - q.offset_m) > c.corridor_half_width_m) continue;
+    // Last, for the few points inside the corridor: up to (2r/res)^2 cell look-ups each.
+    const std::optional<float> ground_z = ground ? local_ground_z(*ground, xy, c.ground_radius_m) : std::nullopt;
+    const double height = ground_z ? p_map.z() - *ground_z : b.z();
+    if (height < c.obstacle_min_height_m || height > q.robot_height_m) continue;
     ++out.points;
     const double d = std::max(ahead, 0.0);
     if (d < out.distance_m) {
@@ -46,6 +89,23 @@ ObstacleAhead obstacle_ahead(const mapping::FeatureCloud& cloud, const CorridorQ
     out.nearest_xy.setZero();
   }
   return out;
+}
+
+}  // namespace
+
+ObstacleAhead obstacle_ahead(const mapping::FeatureCloud& cloud, const CorridorQuery& q, const loc::TaughtPath& path,
+                             const SafetyConfig& c, const mapping::ElevationMap* ground) noexcept {
+  const auto classes = cloud.classes();
+  return scan_corridor(cloud.points(), [&](std::size_t i, const Eigen::Vector2d&) { return classes[i]; }, q, path, c, ground);
+}
+
+ObstacleAhead obstacle_ahead(std::span<const Eigen::Vector3f> points_sensor, const mapping::ElevationMap& map,
+                             const CorridorQuery& q, const loc::TaughtPath& path, const SafetyConfig& c) noexcept {
+  const auto class_of = [&](std::size_t, const Eigen::Vector2d& xy) {
+    const auto cell = map.cell_at(xy);
+    return cell ? cell->cls : mapping::PointClass::Unknown;
+  };
+  return scan_corridor(points_sensor, class_of, q, path, c, &map);
 }
 
 }  // namespace tnr::runtime

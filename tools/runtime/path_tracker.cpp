@@ -21,7 +21,7 @@ double PathTracker::speed_for(double along_m, double curvature_per_m, double rem
 }
 
 TrackerCommand PathTracker::step(const Eigen::Vector2d& position, double yaw_rad, std::size_t span,
-                                 double along_hint_m) const noexcept {
+                                 double along_hint_m, int laps_after) const noexcept {
   TrackerCommand out;
   if (path_.empty()) {
     out.completed = true;
@@ -29,7 +29,7 @@ TrackerCommand PathTracker::step(const Eigen::Vector2d& position, double yaw_rad
   }
   out.track = path_.locate_in_span(position, along_hint_m, span);
   const double s = out.track.along_track;
-  out.remaining_m = path_.end_along() - s;
+  out.remaining_m = path_.end_along() - s + std::max(laps_after, 0) * path_.length();
   const loc::PathDirection dir = path_.direction_at(s, span, config_.direction_window_m);
   out.lateral_error_m = out.track.cross_track - offset_m_;
   out.heading_error_rad = std::remainder(yaw_rad - dir.heading_rad, 2.0 * M_PI);

@@ -25,7 +25,7 @@ struct TrackerCommand {
   double lateral_error_m = 0;   // from the reference: cross_track - offset
   double heading_error_rad = 0;
   double curvature_per_m = 0;   // of the reference at the foot point
-  double remaining_m = 0;       // to the route's end
+  double remaining_m = 0;       // to the route's end (over the laps still to drive)
   bool completed = false;       // at the end: v = w = 0
 };
 
@@ -35,8 +35,10 @@ class PathTracker {
   PathTracker(const TrackerConfig& config, const loc::TaughtPath& path, SpeedProfile profile, double offset_m);
 
   // The command for the base at `position` (map frame, m) heading `yaw` (rad), measured on
-  // stretch `span` near along-track `along_hint`.
-  TrackerCommand step(const Eigen::Vector2d& position, double yaw_rad, std::size_t span, double along_hint_m) const noexcept;
+  // stretch `span` near along-track `along_hint`. `laps_after`: laps of a closed route still to
+  // drive after this one (the end of this lap is not the route's end: no braking for it).
+  TrackerCommand step(const Eigen::Vector2d& position, double yaw_rad, std::size_t span, double along_hint_m,
+                      int laps_after = 0) const noexcept;
 
   double offset_m() const noexcept { return offset_m_; }
   const TrackerConfig& config() const noexcept { return config_; }

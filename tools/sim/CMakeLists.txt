@@ -16,7 +16,7 @@ add_library(tnr_sim STATIC
   route_sim.cpp
   base_motion.cpp
   truth_ring.cpp
-  loopback_sender.cpp
+  sensor_sender.cpp
   serve_files.cpp
   serve_flags.cpp
   robot_server.cpp

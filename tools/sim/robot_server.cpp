@@ -86,9 +86,9 @@ RobotServer::~RobotServer() = default;
 
 std::unique_ptr<RobotServer> RobotServer::open(const World& world, const RobotServerConfig& config, std::string& error) {
   auto s = std::make_unique<State>(world, config, model_config(config.base));
-  s->bus = drivers::SlcanUdpBus::serve("127.0.0.1", config.base_port, error);
+  s->bus = drivers::SlcanUdpBus::serve(config.base_ip, config.base_port, error);
   if (!s->bus) return nullptr;
-  s->sender = LoopbackSender::open(error);
+  s->sender = SensorSender::open(config.lidar_ip, config.lidar_to_ip, error);
   if (!s->sender) return nullptr;
   if (!config.out_dir.empty()) {
     s->files = ServeFiles::open(config.out_dir, error);
@@ -122,7 +122,7 @@ bool RobotServer::run() {
 void RobotServer::stop() noexcept { s_->stop_requested = true; }
 
 std::string RobotServer::lidar_uri() const {
-  return "udp://127.0.0.1:" + std::to_string(s_->config.lidar_port) +
+  return "udp://" + s_->config.lidar_ip + ":" + std::to_string(s_->config.lidar_port) +
          "?position_port=" + std::to_string(s_->config.position_port);
 }
 std::string RobotServer::base_uri() const { return std::string(s_->bus->uri()); }

@@ -41,8 +41,13 @@ struct RobotServerConfig {
   std::optional<double> obstacle_clear_after_s;  // taken away this long after the start
   std::optional<ServeWindow> lidar_dropout;      // no lidar packets (data or position) then
   std::optional<ServeBaseFault> base_fault;      // that controller silent from then on
-  std::uint16_t lidar_port = 2368, position_port = 8308;  // to 127.0.0.1
-  std::uint16_t base_port = 11412;                        // bound on 127.0.0.1; 0: a free one
+  std::uint16_t lidar_port = 2368, position_port = 8308;  // to lidar_to_ip
+  std::uint16_t base_port = 11412;                        // bound on base_ip; 0: a free one
+  // Addresses: loopback by default; the robot's own (sensor 192.168.1.201, the A300's MCU
+  // 192.168.131.2) inside a network namespace that holds them (docs/sim_serve.md).
+  std::string lidar_ip = "127.0.0.1";     // the sensor's: its packets come from here
+  std::string lidar_to_ip = "127.0.0.1";  // the robot PC's: where they go
+  std::string base_ip = "127.0.0.1";      // the MCU's: the base bus is served here
   bool serve_lidar = true;  // false: the base alone (no lidar thread; bench tests of the bus)
   std::string out_dir;  // groundtruth.csv, lidar.pcap, base.candump, meta.json; empty: none
   std::string world_file;  // for meta.json
@@ -75,7 +80,7 @@ struct RobotServerTotals {
 
 class RobotServer {
  public:
-  // Binds the base bus (slcan+udp on 127.0.0.1:base_port) and the lidar's socket and creates the
+  // Binds the base bus (slcan+udp on base_ip:base_port) and the lidar's socket and creates the
   // output files; null with a one-line `error` when one cannot be had (a port in use, ...).
   // The static world is `world`'s; load it as `tnr sim` does for the pass to repeat
   // (World::load(file, seed, seed * 2 + 1)) to serve the world a teach pass of `seed` saw.
@@ -91,8 +96,8 @@ class RobotServer {
   // Ends run() within one physics step. Any thread, any time (also before run()).
   void stop() noexcept;
 
-  std::string lidar_uri() const;  // udp://127.0.0.1:P?position_port=Q, as `tnr repeat --lidar` takes it
-  std::string base_uri() const;   // slcan+udp://127.0.0.1:PORT
+  std::string lidar_uri() const;  // udp://LIDAR_IP:P?position_port=Q, as `tnr repeat --lidar` takes it
+  std::string base_uri() const;   // slcan+udp://BASE_IP:PORT
   std::uint16_t base_port() const noexcept;
   bool serving() const noexcept;       // run() has written meta.json and is stepping
   double start_time_s() const noexcept;  // UTC of the first physics step (0 before)

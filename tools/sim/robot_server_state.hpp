@@ -9,7 +9,7 @@
 
 #include "base_motion.hpp"
 #include "hdl32e_sim.hpp"
-#include "loopback_sender.hpp"
+#include "sensor_sender.hpp"
 #include "robot_server.hpp"
 #include "serve_clock.hpp"
 #include "serve_files.hpp"
@@ -50,7 +50,7 @@ struct RobotServer::State {
   long truth_every = 10;
 
   std::unique_ptr<drivers::SlcanUdpBus> bus;
-  std::unique_ptr<LoopbackSender> sender;
+  std::unique_ptr<SensorSender> sender;
   std::unique_ptr<ServeFiles> files;  // null without out_dir
   std::unique_ptr<Hdl32eSim> lidar;   // made in run()
   std::optional<ServeClock> clock;    // set in run()

@@ -1,7 +1,8 @@
 #include "tnr/cli_support.hpp"
 
-#include <cstdlib>
 #include <iostream>
+
+#include "tnr/config_dir.hpp"
 
 namespace tnr::tools {
 
@@ -10,10 +11,7 @@ int fail(std::string_view command, int code, std::string_view reason) {
   return code;
 }
 
-std::string default_config_dir() {
-  if (const char* env = std::getenv("TNR_CONFIG_DIR"); env != nullptr && *env != '\0') return env;
-  return TNR_CONFIG_DIR;
-}
+std::string default_config_dir() { return find_config_dir().string(); }
 
 std::string config_path(const std::string& option, const char* name) {
   return option.empty() ? default_config_dir() + "/" + name : option;

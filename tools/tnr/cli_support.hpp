@@ -35,10 +35,12 @@ void add_prune_command(CLI::App& root, CommandList& commands);
 void add_teach_command(CLI::App& root, CommandList& commands);
 void add_repeat_command(CLI::App& root, CommandList& commands);
 void add_eval_command(CLI::App& root, CommandList& commands);
+void add_status_command(CLI::App& root, CommandList& commands);  // tnr status: a running tnr's state
 // `tnr base record`, registered under the `base` node by add_base_command.
 void add_base_record_command(CLI::App& base, CommandList& commands);
 
-// The directory holding the shipped YAML files: $TNR_CONFIG_DIR, else the source tree's config/.
+// The directory holding the shipped YAML files: $TNR_CONFIG_DIR, else /etc/tnr when it holds
+// hdl32e.yaml, else the source tree's config/ (the rule and why: tnr/config_dir.hpp).
 std::string default_config_dir();
 
 // The path a `--config` option names, or the shipped `name` when it was not given.

@@ -20,12 +20,9 @@
 #include <sstream>
 #include <string_view>
 
+#include "tnr/config_dir.hpp"
 #include "tnr/drivers/hdl32e_driver.hpp"
 #include "tnr/lidar_settings.hpp"
-
-#ifndef TNR_CONFIG_DIR
-#define TNR_CONFIG_DIR "config"
-#endif
 
 namespace tnr::tools {
 namespace {
@@ -536,8 +533,7 @@ CloudFile read_pcap_scan(const std::string& source, const std::string& lidar_con
     return c.error = "pcap source needs a scan index: pcap://FILE#N (N from 0)", c;
   const std::string file = rest.substr(0, hash);
   std::string config = lidar_config;
-  std::string shipped_dir = TNR_CONFIG_DIR;
-  if (const char* env = std::getenv("TNR_CONFIG_DIR"); env != nullptr && *env != '\0') shipped_dir = env;
+  const std::string shipped_dir = find_config_dir().string();  // the commands' rule (config_dir.hpp)
   if (config.empty()) config = shipped_dir + "/hdl32e.yaml";
   LidarSettings settings;
   try {

@@ -17,6 +17,7 @@
 #include "tnr/map_sources.hpp"
 #include "tnr/stop_signals.hpp"
 #include "tnr/mapping/map_store.hpp"
+#include "tnr/loop_service.hpp"
 #include "tnr/repeat_drive.hpp"
 #include "tnr/teach_repeat_settings.hpp"
 
@@ -29,6 +30,7 @@ struct RepeatOptions {
   bool json = false;
   bool drive = false;
   double offset = 0, max_speed = 0, off_path = 0;
+  int laps = 1;
 };
 
 // Roll, pitch, yaw (x-y-z fixed axes, R = Rz(yaw) Ry(pitch) Rx(roll)).
@@ -73,6 +75,24 @@ void ellipsoid_from_map(const mapping::MapMetadata& meta, loc::RepeatConfig& c) 
   get("prune.theta", c.acquire_theta_rad);
 }
 
+// A replayed scan as `tnr status` shows it (no scan-to-pose latency: the localiser's time).
+void publish_repeat_status(const loc::RepeatStep& r, const loc::RepeatCounters& c, double ms, double ms_max,
+                           runtime::RunStatus& s) {
+  s.state = c.localised == 0 ? runtime::RunState::Acquiring : runtime::RunState::Repeating;
+  s.localised = r.localised;
+  s.node_index = static_cast<std::uint32_t>(r.node_index);
+  s.node_id = r.node_id;
+  s.lap = r.lap;
+  s.along_track_m = r.track.along_track;
+  s.cross_track_m = r.track.cross_track;
+  s.inlier_ratio = r.icp.inlier_ratio;
+  s.residual_m = r.icp.residual;
+  s.scans = c.scans;
+  s.localised_scans = c.localised;
+  s.scan_to_pose_ms = ms;
+  s.scan_to_pose_max_ms = ms_max;
+}
+
 int run_repeat(const RepeatOptions& o) {
   const char* name = "repeat";
   // Ctrl-C / SIGTERM: blocked before any thread exists (the node prefetcher, the base reader), so
@@ -100,11 +120,29 @@ int run_repeat(const RepeatOptions& o) {
   StoreMapSource source(reader);
   const std::size_t capacity = drivers::scan_capacity_for(lidar.assembler);
   const loc::TaughtPath path(mapping::taught_route(reader), reader.metadata().taught_path_spans);
+  if (o.laps > 1) {
+    // Round and round only where the route's end is its start: the localiser goes from the
+    // last node on to node 0, within the acquisition tolerance of what it last saw.
+    const double gap_m = path.empty() ? 0.0 : (path.points().back() - path.points().front()).norm();
+    if (path.empty() || gap_m > kClosedRouteGapM)
+      return fail(name, kExitUsage, "--laps needs a closed route: this map's route ends " + std::to_string(gap_m) +
+                                        " m from its start (at most " + std::to_string(kClosedRouteGapM) + " m)");
+    s.repeat.closed_route = true;
+  }
   loc::RepeatLocaliser localiser(s.repeat, s.icp.icp, s.local_map, s.elevation, base_from_sensor, capacity, source, path);
   std::string error;
   if (!localiser.start(error)) return fail(name, kExitUsage, o.map + ": " + error);
   if (o.drive) {
-    DriveRequest d{o.lidar, o.base, o.out, o.offset, o.max_speed, o.off_path, o.json, {}};
+    DriveRequest d;
+    d.lidar = o.lidar;
+    d.base = o.base;
+    d.out = o.out;
+    d.map = o.map;
+    d.offset_m = o.offset;
+    d.max_speed_m_s = o.max_speed;
+    d.off_path_m = o.off_path;
+    d.laps = o.laps;
+    d.json = o.json;
     d.stop = [&signals] { return signals.requested(); };
     return run_repeat_drive(d, settings, reader, localiser, path, base_from_sensor);
   }
@@ -117,6 +155,9 @@ int run_repeat(const RepeatOptions& o) {
   // Ctrl-C / SIGTERM end the pass cleanly: TRAJ.csv keeps every row so far.
   const PassOptions pass_options{s.odometry_buffer, o.speed, [&signals] { return signals.requested(); }};
   const auto wall0 = std::chrono::steady_clock::now();
+  LoopService service("repeat");
+  runtime::RunStatus status;
+  status.nodes = reader.nodes().size();
   const PassResult pass = run_pass(o.lidar, lidar, o.base, base, pass_options,
                                    [&](const fw::Scan& scan, const loc::OdometryTrack& odometry) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -126,9 +167,13 @@ int run_repeat(const RepeatOptions& o) {
     ms_max = std::max(ms_max, ms);
     ++rows;
     if (r.localised) cross_abs_sum += std::abs(r.track.cross_track);
+    publish_repeat_status(r, localiser.counters(), ms, ms_max, status);
+    service.publish(status);
     char line[512];
     csv.write(line, static_cast<std::streamsize>(format_traj_row(r, ms, line, sizeof line)));
   });
+  status.state = runtime::RunState::Finished;
+  service.publish(status);
   if (!pass.error.empty() && pass.lidar.source.data_packets == 0)
     return fail(name, pass.bad_input ? kExitUsage : kExitRuntime, pass.error);
   csv.close();
@@ -191,9 +236,11 @@ void add_repeat_command(CLI::App& root, CommandList& commands) {
   app->add_option("--off-path", o->off_path,
                   "--drive: stop when farther than this from the taught path, m (default: the map's prune y semi-axis)")
       ->check(CLI::Range(0.05, 10.0));
+  app->add_option("--laps", o->laps, "--drive: round a closed route (its end within 1 m of its start) this many times")
+      ->check(CLI::Range(1, 10000));
   commands.push_back({app, [o] {
-    if (!o->drive && (o->offset != 0 || o->max_speed != 0 || o->off_path != 0))
-      return fail("repeat", kExitUsage, "--offset, --max-speed and --off-path need --drive");
+    if (!o->drive && (o->offset != 0 || o->max_speed != 0 || o->off_path != 0 || o->laps != 1))
+      return fail("repeat", kExitUsage, "--offset, --max-speed, --off-path and --laps need --drive");
     return run_repeat(*o);
   }});
 }

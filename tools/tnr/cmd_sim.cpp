@@ -200,6 +200,9 @@ int serve_config(const SimRequest& o, const sim::World& world, const BaseSetting
   // The sensor's own pair (2368, 8308) by default; another data port takes the port after it.
   c.position_port = static_cast<std::uint16_t>(o.lidar_port == 2368 ? 8308 : o.lidar_port + 1);
   c.base_port = static_cast<std::uint16_t>(o.base_port);
+  if (!o.lidar_address.empty()) c.lidar_ip = o.lidar_address;
+  if (!o.lidar_dest.empty()) c.lidar_to_ip = o.lidar_dest;
+  if (!o.base_address.empty()) c.base_ip = o.base_address;
   if (!o.start_offset.empty()) {
     const auto v = sim::parse_finite(o.start_offset, "--start-offset", error);
     if (!v) return kExitUsage;
@@ -222,6 +225,9 @@ std::string serve_only_flag(const SimRequest& o) {
   if (!o.lidar_dropout.empty()) return "--lidar-dropout";
   if (!o.base_fault.empty()) return "--base-fault";
   if (o.progress) return "--progress";
+  if (!o.lidar_address.empty()) return "--lidar-address";
+  if (!o.lidar_dest.empty()) return "--lidar-dest";
+  if (!o.base_address.empty()) return "--base-address";
   return {};
 }
 
@@ -336,13 +342,18 @@ void add_serve_options(CLI::App& app, SimRequest& o) {
   app.add_option("--base-fault", o.base_fault,
                  "Serve: T:NODE, one controller silent from T s on (NODE: wheel 0-3 RL FL FR RR, or its id, "
                  "Lynx 101-104)");
-  app.add_option("--lidar-port", o.lidar_port, "Serve: data packets to 127.0.0.1:P (position packets to 8308 "
-                 "with 2368, else P+1)")
+  app.add_option("--lidar-port", o.lidar_port, "Serve: data packets to the --lidar-dest's port P (position packets "
+                 "to 8308 with 2368, else P+1)")
       ->check(CLI::Range(1, 65534))
       ->capture_default_str();
-  app.add_option("--base-port", o.base_port, "Serve: the base bus on 127.0.0.1:P (0: a free port)")
+  app.add_option("--base-port", o.base_port, "Serve: the base bus on the --base-address's port P (0: a free port)")
       ->check(CLI::Range(0, 65535))
       ->capture_default_str();
+  app.add_option("--lidar-address", o.lidar_address,
+                 "Serve: the sensor's IPv4 address, its packets' source (default 127.0.0.1; the HDL-32E's is 192.168.1.201)");
+  app.add_option("--lidar-dest", o.lidar_dest, "Serve: the robot PC's IPv4 address, the packets' destination (default 127.0.0.1)");
+  app.add_option("--base-address", o.base_address,
+                 "Serve: the MCU's IPv4 address, the base bus's (default 127.0.0.1; the A300's is 192.168.131.2)");
   app.add_flag("--progress", o.progress, "Serve: one progress line a second on stderr");
 }
 

@@ -15,6 +15,7 @@
 #include "tnr/localisation/teach_mapper.hpp"
 #include "tnr/map_sources.hpp"
 #include "tnr/mapping/map_store.hpp"
+#include "tnr/loop_service.hpp"
 #include "tnr/stop_signals.hpp"
 #include "tnr/teach_repeat_settings.hpp"
 
@@ -75,11 +76,23 @@ int run_teach(const TeachOptions& o) {
   // Ctrl-C / SIGTERM end a live teach: the nodes so far are committed like a finished pass.
   const PassOptions pass_options{s.odometry_buffer, o.speed, [&signals] { return signals.requested(); }};
   const auto wall0 = std::chrono::steady_clock::now();
+  LoopService service("teach");
+  runtime::RunStatus status;
+  status.state = runtime::RunState::Teaching;
   const PassResult pass = run_pass(o.lidar, lidar, o.base, base, pass_options,
                                    [&](const fw::Scan& scan, const loc::OdometryTrack& odometry) {
     const auto t0 = std::chrono::steady_clock::now();
     const loc::TeachStep step = teach.on_scan(scan, odometry);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    status.scans = teach.counters().scans;
+    status.nodes = teach.counters().nodes;
+    status.node_id = teach.counters().nodes ? teach.last_node().id : 0;
+    status.distance_m = teach.counters().distance_m;
+    status.inlier_ratio = step.icp.inlier_ratio;
+    status.residual_m = step.icp.residual;
+    status.scan_to_pose_ms = ms;
+    status.scan_to_pose_max_ms = std::max(status.scan_to_pose_max_ms, ms);
+    service.publish(status);
     if (step.event != loc::TeachEvent::FirstNode) {
       scan_ms_sum += ms;
       scan_ms_max = std::max(scan_ms_max, ms);
@@ -101,6 +114,8 @@ int run_teach(const TeachOptions& o) {
       if (const mapping::MapStatus st = writer.add_edge(e); !st && store_error.empty()) store_error = st.error;
     }
   });
+  status.state = runtime::RunState::Finished;
+  service.publish(status);
   if (!pass.error.empty() && pass.lidar.source.data_packets == 0)
     return fail(name, pass.bad_input ? kExitUsage : kExitRuntime, pass.error);
   if (!store_error.empty()) return fail(name, kExitRuntime, store_error);

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <condition_variable>
 #include <iostream>
 #include <mutex>
@@ -12,6 +13,8 @@
 #include <nlohmann/json.hpp>
 
 #include "runtime/closed_loop_repeat.hpp"
+#include "runtime/service_notifier.hpp"
+#include "runtime/status_server.hpp"
 #include "tnr/base_bus.hpp"
 #include "tnr/cli_support.hpp"
 
@@ -19,11 +22,13 @@ namespace tnr::tools {
 namespace {
 
 // One progress line per second on stderr (node, along-track, speed, state), from its own
-// background thread: the runtime threads never print.
+// background thread: the runtime threads never print. Under systemd (INVOCATION_ID set: stderr
+// is the journal) a line only when the state or the stop causes change, or a lap ends: one
+// line per event, not a line a second.
 class ProgressLine {
  public:
-  explicit ProgressLine(const runtime::LatestSlot<runtime::ControlStatus>& status)
-      : status_(status), thread_([this] { run(); }) {}
+  ProgressLine(const runtime::LatestSlot<runtime::ControlStatus>& status, int laps)
+      : status_(status), laps_(laps), events_only_(std::getenv("INVOCATION_ID") != nullptr), thread_([this] { run(); }) {}
   ~ProgressLine() {
     {
       std::lock_guard lock(mutex_);
@@ -40,6 +45,10 @@ class ProgressLine {
       runtime::ControlStatus s;
       if (status_.read(s) == 0) continue;
       const char* state = s.completed ? "completed" : s.driving ? "driving" : s.acquired ? "stopped" : "acquiring";
+      const std::uint64_t event = (static_cast<std::uint64_t>(s.causes) << 40) ^ (std::uint64_t{s.lap} << 8) ^
+                                  (s.completed ? 4u : 0u) ^ (s.driving ? 2u : 0u) ^ (s.acquired ? 1u : 0u);
+      if (events_only_ && event == last_event_) continue;
+      last_event_ = event;
       std::string causes;
       for (std::size_t r = 0; r < runtime::kStopReasonCount; ++r)
         if (s.causes & (1u << r)) causes += std::string(causes.empty() ? " (" : ",") + to_string(static_cast<runtime::StopReason>(r));
@@ -49,15 +58,95 @@ class ProgressLine {
         std::snprintf(ob, sizeof ob, ", obstacle %.2f m ahead at (%.2f, %.2f)", s.obstacle_distance_m, s.obstacle_x_m, s.obstacle_y_m);
         causes += ob;
       }
+      if (laps_ > 1) causes += ", lap " + std::to_string(std::min<int>(static_cast<int>(s.lap) + 1, laps_)) + "/" + std::to_string(laps_);
       std::fprintf(stderr, "tnr repeat: node %u, along %.2f m, cross %+.3f m, %.2f m/s, %s%s\n", s.node_index,
                    s.along_track_m, s.cross_track_m, s.speed_m_s, state, causes.c_str());
     }
   }
   const runtime::LatestSlot<runtime::ControlStatus>& status_;
+  int laps_;
+  bool events_only_;
+  std::uint64_t last_event_ = ~std::uint64_t{0};
   std::mutex mutex_;
   std::condition_variable wake_;
   bool quit_ = false;
   std::thread thread_;
+};
+
+double utc_now_s() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// What `tnr status` sees of a drive: the control loop's and perception's latest, read here on
+// the status server's thread (both slots take any number of readers).
+runtime::RunStatus drive_status(const runtime::ControlShared& shared, double started_utc_s, std::size_t nodes) {
+  runtime::RunStatus s;
+  s.started_utc_s = started_utc_s;
+  s.nodes = nodes;
+  runtime::ControlStatus c;
+  runtime::PerceptionOutput p;
+  if (shared.perception.read(p) > 0) {
+    s.localised = p.localised;
+    s.node_index = p.node_index;
+    s.node_id = p.node_id;
+    s.lap = p.lap;
+    s.inlier_ratio = p.inlier_ratio;
+    s.residual_m = p.residual_m;
+    s.scans = p.scans;
+    s.localised_scans = p.localised_scans;
+    s.scan_to_pose_ms = (p.published_s - p.scan_time_s) * 1000.0;
+    s.scan_to_pose_max_ms = p.scan_to_pose_max_ms;
+    s.updated_utc_s = p.published_s;
+  }
+  if (shared.status.read(c) == 0) return s;
+  using runtime::RunState;
+  s.state = c.completed ? RunState::Completed
+            : c.finished ? RunState::Finished
+            : !c.acquired ? RunState::Acquiring
+            : c.driving  ? RunState::Repeating
+                         : RunState::Stopped;
+  s.driving = c.driving;
+  s.causes = c.causes;
+  s.last_stop_reason = c.last_stop_reason;
+  s.along_track_m = c.along_track_m;
+  s.cross_track_m = c.cross_track_m;
+  s.speed_m_s = c.speed_m_s;
+  s.distance_m = c.distance_m;
+  s.stops = c.stops;
+  s.updated_utc_s = std::max(s.updated_utc_s, c.now_s);
+  return s;
+}
+
+// The service side of a drive: the status socket and systemd's READY / WATCHDOG.
+struct DriveService {
+  std::unique_ptr<runtime::StatusServer> status;
+  std::unique_ptr<runtime::ServiceNotifier> notifier;
+  DriveService(const runtime::ControlShared& shared, std::size_t nodes, const std::string& map) {
+    const double started = utc_now_s();
+    if (const std::string path = runtime::default_status_socket(); !path.empty()) {
+      std::string error;
+      status = runtime::StatusServer::open(path, [&shared, started, nodes] { return drive_status(shared, started, nodes); }, error);
+      if (!status) std::fprintf(stderr, "tnr repeat: %s\n", error.c_str());
+    }
+    runtime::ServiceHooks hooks;
+    // Ready: the map is loaded (before this), the lidar has given a scan and the control loop runs.
+    hooks.ready = [&shared] { return shared.perception.version() > 0 && shared.status.version() > 0; };
+    // Healthy: the control loop ticked within 0.2 s and perception's loop went round within 0.5 s.
+    hooks.healthy = [&shared] {
+      runtime::ControlStatus c;
+      const double now = utc_now_s();
+      return shared.status.read(c) > 0 && now - c.now_s < 0.2 &&
+             now - shared.perception_alive_s.load(std::memory_order_acquire) < 0.5;
+    };
+    hooks.status = [&shared, started, nodes, map] {
+      const runtime::RunStatus s = drive_status(shared, started, nodes);
+      char line[160];
+      std::snprintf(line, sizeof line, "%s %s: node %u, along %.1f m, %llu stops", std::string(to_string(s.state)).c_str(),
+                    map.c_str(), s.node_index, s.along_track_m, static_cast<unsigned long long>(s.stops));
+      return std::string(line);
+    };
+    notifier = std::make_unique<runtime::ServiceNotifier>(std::move(hooks));
+  }
 };
 
 double map_off_path(const DriveRequest& r, const PassSettings& s) {
@@ -92,6 +181,9 @@ nlohmann::json to_json(const runtime::ClosedLoopResult& r, const loc::RepeatCoun
   return {{"out", q.out},
           {"completed", k.completed},
           {"distance_m", k.distance_m},
+          {"laps", q.laps},
+          {"laps_completed", k.laps_completed},
+          {"laps_localiser", c.laps},
           {"stops", stops},
           {"never_localised", k.never_localised},
           {"gave_up", k.gave_up},
@@ -108,6 +200,11 @@ nlohmann::json to_json(const runtime::ClosedLoopResult& r, const loc::RepeatCoun
           {"scan_to_pose_ms_p50", r.scan_to_pose_ms.quantile_ms(0.5)},
           {"scan_to_pose_ms_p99", r.scan_to_pose_ms.quantile_ms(0.99)},
           {"scan_to_pose_ms_max", r.scan_to_pose_ms.max_ms()},
+          {"scan_queue_ms_p99", r.scan_queue_ms.quantile_ms(0.99)},
+          {"odometry_wait_ms_p99", r.odometry_wait_ms.quantile_ms(0.99)},
+          {"localise_ms_p50", r.localise_ms.quantile_ms(0.5)},
+          {"localise_ms_p99", r.localise_ms.quantile_ms(0.99)},
+          {"obstacle_ms_p99", r.obstacle_ms.quantile_ms(0.99)},
           {"pose_to_demand_ms_p50", k.pose_to_demand_ms.quantile_ms(0.5)},
           {"pose_to_demand_ms_p99", k.pose_to_demand_ms.quantile_ms(0.99)},
           {"pose_to_demand_ms_max", k.pose_to_demand_ms.max_ms()},
@@ -149,6 +246,7 @@ int run_repeat_drive(const DriveRequest& q, PassSettings& settings, mapping::Map
 
   runtime::ClosedLoopOptions options;
   options.drive = settings.teach_repeat.drive;
+  options.drive.laps = q.laps;
   if (q.max_speed_m_s > 0) options.drive.tracker.max_speed_m_s = std::min(options.drive.tracker.max_speed_m_s, q.max_speed_m_s);
   options.offset_m = q.offset_m;
   options.off_path_m = off_path_m;
@@ -158,7 +256,8 @@ int run_repeat_drive(const DriveRequest& q, PassSettings& settings, mapping::Map
   bool write_ok = true;
   runtime::ClosedLoopResult result;
   {
-    ProgressLine progress(loop.shared().status);
+    ProgressLine progress(loop.shared().status, q.laps);
+    const DriveService service(loop.shared(), reader.nodes().size(), q.map);
     result = loop.run(q.lidar, settings.lidar, *bus.bus, settings.base.driver, q.stop,
                       [&](const loc::RepeatStep& step, const runtime::PerceptionOutput&) {
                         char line[512];

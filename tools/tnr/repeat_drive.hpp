@@ -14,12 +14,17 @@ namespace tnr::tools {
 
 struct DriveRequest {
   std::string lidar, base, out;
+  std::string map;  // its path, for the service's status line
   double offset_m = 0;
   double max_speed_m_s = 0;  // 0: the config's
   double off_path_m = 0;     // 0: the config's, else the map's prune y semi-axis
+  int laps = 1;              // > 1: round a closed route (the localiser's closed_route)
   bool json = false;
   std::function<bool()> stop;  // Ctrl-C / SIGTERM: the robot is stopped first, then the run ends
 };
+
+// --laps: the most a closed route's end may lie from its start.
+inline constexpr double kClosedRouteGapM = 1.0;
 
 // TRAJ.csv, one row per scan, written without allocating (both halves use it).
 extern const char* const kTrajHeader;

@@ -28,6 +28,9 @@ struct SimRequest {
   std::string start_offset, obstacle_at, obstacle_clear_after, lidar_dropout, base_fault;
   int lidar_port = 2368;   // data; position packets to 8308 with it, else to lidar_port + 1
   int base_port = 11412;   // the A300 MCU's slcan port; 0: a free one (named in meta.json)
+  // The sensor's address (packets come from it), the robot PC's (they go to it), the MCU's
+  // (the base bus is served on it); empty: 127.0.0.1.
+  std::string lidar_address, lidar_dest, base_address;
   bool progress = false;   // one line a second on stderr
   bool pass_given = false, offset_given = false, noise_given = false;  // not for --serve
 };

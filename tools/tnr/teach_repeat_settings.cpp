@@ -45,6 +45,8 @@ void load_drive_settings(config::Section& d, runtime::DriveConfig& c) {
     k.obstacle_min_points = static_cast<int>(f->integer("obstacle_min_points", 8, 1, 100000));
     k.front_m = f->real("front", 0.5, 0.0, 10.0);
     k.obstacle_horizon_m = f->real("obstacle_horizon", 4.0, 0.5, 50.0);
+    k.obstacle_min_height_m = f->real("obstacle_min_height", 0.15, 0.02, 2.0);
+    k.ground_radius_m = f->real("ground_radius", 0.3, 0.0, 2.0);
     k.reaction_s = f->real("reaction_s", 0.15, 0.0, 10.0);
     f->finish();
   }

@@ -42,6 +42,9 @@ struct RepeatConfig {
   // node is not ready yet is deferred to a later scan (the current node is still behind the
   // robot); a replay waits for it, so that a replay is deterministic.
   bool wait_for_next_node = false;
+  // A closed route (its end is its start), driven round lap after lap: past the last node the
+  // next is node 0 again, and the along-track starts over (RepeatStep::lap counts the wraps).
+  bool closed_route = false;
 };
 
 enum class RepeatState : std::uint8_t {
@@ -74,11 +77,13 @@ struct RepeatStep {
   IcpResult icp;
   std::string_view reason;  // why rejected (static text), empty when localised
   bool switched_node = false;
+  std::uint32_t lap = 0;  // wraps past the last node so far (closed_route)
 };
 
 struct RepeatCounters {
   std::uint64_t scans = 0, localised = 0, rejected = 0, lost = 0, node_switches = 0, load_failures = 0;
   std::uint64_t switches_deferred = 0;  // scans on which the next node was not ready yet
+  std::uint64_t laps = 0;               // wraps from the last node to node 0 (closed_route)
 };
 
 class RepeatLocaliser {
@@ -101,6 +106,13 @@ class RepeatLocaliser {
 
  private:
   bool within_acquire(const Eigen::Isometry3d& jump) const noexcept;
+  // A jump (prior -> accepted pose) that leaves the elevation map fused at the prior unusable:
+  // 5 cm in height or 2 deg of tilt reclass flat ground, 0.15 m sideways smears a wall.
+  static constexpr double kElevationResetZM = 0.05, kElevationResetM = 0.15, kElevationResetTiltRad = 0.035;
+  static bool elevation_off(const Eigen::Isometry3d& jump) noexcept;
+  // The node after `index` (node_count() when there is none: the route's end).
+  std::size_t next_node(std::size_t index) const noexcept;
+  void switch_nodes(RepeatStep& step) noexcept;
 
   RepeatConfig config_;
   Eigen::Isometry3d base_from_sensor_;
