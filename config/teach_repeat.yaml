@@ -53,4 +53,5 @@ drive:                     # `tnr repeat --drive`: the robot drives the taught r
     obstacle_horizon: 4.0  # m ahead of the bumper searched
     reaction_s: 0.15       # s at the current speed: scan age + a control period
     obstacle_min_height: 0.15  # m above the point's local ground (up to the robot's height)
-    ground_radius: 0.3     # m: the local ground is the lowest fused cell height of the elevation map this near
+    ground_radius: 0.3     # m: a point's ground is the scan's lowest return this near it ...
+    max_ground_slope_deg: 15.0  # ... never higher above the robot's plane than this slope rises

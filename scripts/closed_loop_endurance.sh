@@ -6,6 +6,7 @@
 # RT="chrt -f 10" runs the drive under SCHED_FIFO, as the service unit does (docs/deploy.md).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+export TNR_CONFIG_DIR="${TNR_CONFIG_DIR:-$PWD/config}"  # the checkout's, even where the package put /etc/tnr
 out=${1:-/tmp/tnr-endurance}
 laps=${2:-6}
 tnr=${TNR:-build/tools/tnr}

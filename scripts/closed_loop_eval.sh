@@ -6,6 +6,7 @@
 # Prints one table row per world and offset. Real time: minutes per world.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+export TNR_CONFIG_DIR="${TNR_CONFIG_DIR:-$PWD/config}"  # the checkout's, even where the package put /etc/tnr
 out=${1:-/tmp/tnr-closed-loop}
 shift || true
 worlds=("$@")

@@ -5,4 +5,7 @@ cd "$(dirname "$0")/.."
 source scripts/setup.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"$(nproc)" --target tnr >/dev/null
+# This checkout's config/, also on a machine where the package installed /etc/tnr (which tnr
+# would otherwise prefer: docs/deploy.md); a TNR_CONFIG_DIR already set is kept.
+export TNR_CONFIG_DIR="${TNR_CONFIG_DIR:-$PWD/config}"
 exec build/tools/tnr demo "$@"

@@ -6,10 +6,12 @@ if(TNR_BUILD_TESTS)
   include(GoogleTest)
 
   # One executable per area keeps link times short on two cores.
+  # tnr_add_test(NAME SOURCES... [PROPERTIES PROP VALUE...]): more ctest properties for its tests.
   function(tnr_add_test name)
-    add_executable(${name} ${ARGN})
+    cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "PROPERTIES")
+    add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
     target_link_libraries(${name} PRIVATE tnr_test_environment tnr_test_support GTest::gtest GTest::gtest_main)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 ${arg_PROPERTIES})
   endfunction()
 
   # TNR_CONFIG_DIR = the source tree's config/ in every test process (support/test_environment.cpp).

@@ -33,6 +33,7 @@ add_library(tnr_runtime STATIC
   runtime/path_tracker.cpp
   runtime/safety_monitor.cpp
   runtime/obstacle_corridor.cpp
+  runtime/scan_ground.cpp
   runtime/control_loop.cpp
   runtime/closed_loop_repeat.cpp
   runtime/status_server.cpp

@@ -33,5 +33,10 @@ struct BuiltDeb {
 // Runs `cpack -G DEB` on this build tree's CPackConfig.cmake with `out_dir` as its output (and
 // staging) folder: the package of what is built now, as `--target package` would make it.
 BuiltDeb build_deb(const std::filesystem::path& out_dir);
+// The one .deb in `dir`.
+BuiltDeb find_deb(const std::filesystem::path& dir);
+// The package for the tests: the one ctest's Package.Build made (in $TNR_TEST_DEB_DIR), or,
+// without it (the test binary run by hand), one built now into `scratch`.
+BuiltDeb package_for_tests(const std::filesystem::path& scratch);
 
 }  // namespace tnr::test

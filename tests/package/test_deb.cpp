@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <regex>
 #include <set>
@@ -30,8 +31,8 @@ std::set<std::string> lines_of(const std::string& text) {
   return out;
 }
 
-// One package per test process, built, read and unpacked once (each ctest test is a process:
-// about 10 s each, most of it strip and dpkg-shlibdeps).
+// The package is read and unpacked once per test process (each ctest test is one): the one
+// ctest's Package.Build made, or one built now when the binary is run by hand (~10 s).
 class Package : public ::testing::Test {
  protected:
   struct Built {
@@ -47,7 +48,7 @@ class Package : public ::testing::Test {
   static void SetUpTestSuite() {
     built_ = std::make_unique<Built>();
     Built& b = *built_;
-    b.deb = tnr::test::build_deb(b.dir / "out");
+    b.deb = tnr::test::package_for_tests(b.dir / "out");
     if (!b.deb.error.empty()) return void(b.error = b.deb.error);
     const std::string deb = shell_quote(b.deb.file.string());
     const auto info = run_shell("dpkg-deb -I " + deb);
@@ -113,8 +114,9 @@ TEST_F(Package, EveryFileInEtcIsAConffileAndEveryShippedYamlIsThere) {
 
 TEST_F(Package, ShipsTheBinaryUnitsSysctlManPageAndDocs) {
   for (const char* f : {"./usr/bin/tnr", "." TNR_SYSTEMD_UNIT_DIR "/tnr-repeat@.service", "." TNR_SYSTEMD_UNIT_DIR "/tnr-teach.service",
-                        "./usr/lib/sysctl.d/60-tnr.conf", "./usr/share/man/man1/tnr.1.gz", "./usr/share/doc/tnr/copyright",
-                        "./usr/share/doc/tnr/changelog.Debian.gz", "./usr/share/doc/tnr/README.md", "./usr/share/doc/tnr/deploy.md"})
+                        "./usr/lib/sysctl.d/60-tnr.conf", "./usr/lib/tmpfiles.d/tnr.conf", "./usr/share/man/man1/tnr.1.gz",
+                        "./usr/share/doc/tnr/copyright", "./usr/share/doc/tnr/changelog.Debian.gz", "./usr/share/doc/tnr/README.md",
+                        "./usr/share/doc/tnr/deploy.md", "./usr/share/lintian/overrides/tnr"})
     EXPECT_EQ(b().files.count(f), 1u) << f << " not in the package:\n" << b().contents;
   EXPECT_TRUE(std::regex_search(b().contents, std::regex("-rwxr-xr-x root/root [^\n]* \\./usr/bin/tnr\n"))) << b().contents;
   // Stripped (CPACK_STRIP_FILES): no symbol table left.
@@ -144,6 +146,7 @@ TEST_F(Package, TheMaintainerScriptsAreExecutableShellThatParses) {
   EXPECT_NE(postinst.find("adduser --system --group"), std::string::npos);
   EXPECT_NE(postinst.find("/var/lib/tnr/maps"), std::string::npos);
   EXPECT_NE(postinst.find("/usr/lib/sysctl.d/60-tnr.conf"), std::string::npos);
+  EXPECT_NE(postinst.find("/usr/lib/tmpfiles.d/tnr.conf"), std::string::npos);
 }
 
 TEST_F(Package, ItsTnrRunsFromTheUnpackedRootOnItsOwnEtcTnr) {
@@ -173,10 +176,41 @@ TEST_F(Package, ItsTnrRunsFromTheUnpackedRootOnItsOwnEtcTnr) {
   EXPECT_TRUE(fs::exists(work / "dense.tnrmap"));
 }
 
+TEST_F(Package, InstallsReinstallsRemovesAndPurgesAsDpkgDoesOnTheRobot) {
+  // dpkg -i, -i again, -r, -P in an overlay of this machine's root (overlay_install.sh: the real
+  // root is not written), so the maintainer scripts run for real.
+  TempDir scratch;
+  const auto r = run_shell("sh " + shell_quote(std::string(TNR_PACKAGE_TEST_DIR) + "/overlay_install.sh") + " " +
+                           shell_quote(b().deb.file.string()) + " " + shell_quote(scratch.path().string()) + " " +
+                           shell_quote(tnr::test::monterey_pcap().string()));
+  if (r.exit_code == 77) GTEST_SKIP() << "no overlay root here (needs root, unshare and overlayfs mounts)";
+  ASSERT_EQ(r.exit_code, 0) << r.out << r.err;
+  std::map<std::string, std::string> facts;
+  std::istringstream lines(r.out);
+  for (std::string line; std::getline(lines, line);)
+    if (const auto eq = line.find('='); eq != std::string::npos) facts[line.substr(0, eq)] = line.substr(eq + 1);
+  // The system user, no login; the state folders and the status socket's its own, closed to others.
+  EXPECT_EQ(facts["passwd"], "/var/lib/tnr:/usr/sbin/nologin");
+  EXPECT_EQ(facts["group"], "tnr");
+  for (const char* d : {"/var/lib/tnr", "/var/lib/tnr/maps", "/var/lib/tnr/teach", "/var/lib/tnr/runs", "/run/tnr"})
+    EXPECT_EQ(facts[std::string("dir ") + d], "tnr:tnr 750") << d;
+  // An installed /etc/tnr is what tnr reads without TNR_CONFIG_DIR.
+  EXPECT_EQ(facts["decode with a bad /etc/tnr"], "tnr decode: /etc/tnr/hdl32e.yaml: bogus_key: unknown key");
+  // A reinstall keeps an operator's conffile edit and folder mode.
+  EXPECT_EQ(facts["tnr.env after reinstall"], "# an operator's line");
+  EXPECT_EQ(facts["maps mode after reinstall"], "770");
+  // Remove keeps the configuration; purge takes it, but not a folder with a map in it.
+  EXPECT_EQ(facts["removed: binary"], "none");
+  EXPECT_NE(facts["removed: etc"].find("tnr.env"), std::string::npos) << facts["removed: etc"];
+  EXPECT_EQ(facts["purged: etc"], "none");
+  EXPECT_EQ(facts["purged: maps"], "route.tnrmap ");
+  EXPECT_EQ(facts["purged empty: state"], "none");
+}
+
 TEST_F(Package, LintianReportsNoError) {
   if (!tnr::test::have_program("lintian")) GTEST_SKIP() << "lintian is not installed (Debian package lintian)";
-  const auto r = run_shell("lintian --no-cfg " + shell_quote(b().deb.file.string()) + " 2>&1");
-  std::cout << "lintian (exit " << r.exit_code << "):\n" << r.out;  // the warnings, for the log
+  const auto r = run_shell("lintian --no-cfg " + shell_quote(b().deb.file.string()));
+  std::cout << "lintian (exit " << r.exit_code << "):\n" << r.out << r.err;  // the warnings, for the log
   EXPECT_EQ(r.exit_code, 0);  // lintian fails on an error tag, and when it cannot check at all
   std::istringstream lines(r.out);
   for (std::string line; std::getline(lines, line);) EXPECT_NE(line.rfind("E: ", 0), 0u) << line;

@@ -125,6 +125,7 @@ TEST(Units, RunAsTnrWithOnlyCapNetRawOnAReadOnlySystem) {
     EXPECT_EQ(k["ReadWritePaths"], "/var/lib/tnr");
     EXPECT_EQ(k["RuntimeDirectory"], "tnr");
     EXPECT_EQ(k["RuntimeDirectoryMode"], "0750");
+    EXPECT_EQ(k["RuntimeDirectoryPreserve"], "yes");
     EXPECT_EQ(k["Restart"], "on-failure");
     EXPECT_EQ(k["StandardOutput"], "journal");
     EXPECT_EQ(k["EnvironmentFile"], "/etc/tnr/tnr.env");

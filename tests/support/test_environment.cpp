@@ -5,12 +5,17 @@
 // the lookup would otherwise prefer (tools/tnr/config_dir.hpp). It overrides a value already
 // set: the tests' expectations are about these files. A test that runs tnr on another
 // configuration names it on that command line.
+// Likewise TNR_STATUS_SOCKET=none: a tnr a test starts serves no status socket in the
+// machine's /run/tnr (where the package made one); the status tests name their own.
 #include <cstdlib>
 
 namespace {
 
 struct ShippedConfigForTests {
-  ShippedConfigForTests() { ::setenv("TNR_CONFIG_DIR", TNR_CONFIG_DIR, 1); }
+  ShippedConfigForTests() {
+    ::setenv("TNR_CONFIG_DIR", TNR_CONFIG_DIR, 1);
+    ::setenv("TNR_STATUS_SOCKET", "none", 1);
+  }
 };
 const ShippedConfigForTests kShippedConfigForTests;
 

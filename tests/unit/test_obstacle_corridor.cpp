@@ -9,14 +9,13 @@
 #include <vector>
 
 #include "runtime/obstacle_corridor.hpp"
-#include "tnr/mapping/elevation_map.hpp"
 
 namespace {
 
 using tnr::mapping::FeatureCloud;
 using tnr::mapping::PointClass;
 using tnr::runtime::CorridorQuery;
-using tnr::runtime::obstacle_ahead;
+using tnr::runtime::ObstacleCorridor;
 using tnr::runtime::SafetyConfig;
 
 // The sensor 0.62 m above the base origin, as on the Husky.
@@ -30,8 +29,17 @@ CorridorQuery query_at(double x, double y, double yaw) {
   return q;
 }
 
-// Points given in the map frame (z above the ground) stored in the sensor frame.
+// The flat floor round (x, y), as a scan sees it in front of and beside what stands there.
+void add_floor(FeatureCloud& c, const CorridorQuery& q, double x, double y) {
+  for (double dx = -0.6; dx <= 0.6; dx += 0.1)
+    for (double dy = -0.6; dy <= 0.6; dy += 0.1)
+      c.push((q.T_map_sensor.inverse() * Eigen::Vector3d(x + dx, y + dy, 0.0)).cast<float>(), PointClass::Traversable);
+}
+
+// Points given in the map frame (z above the ground) stored in the sensor frame, with the floor
+// round them.
 void add_box(FeatureCloud& c, const CorridorQuery& q, double x, double y, double z0, double z1, PointClass cls) {
+  add_floor(c, q, x, y);
   for (double dx = -0.3; dx <= 0.3; dx += 0.15)
     for (double dy = -0.3; dy <= 0.3; dy += 0.15)
       for (double z = z0; z <= z1 + 1e-9; z += 0.1)
@@ -42,9 +50,9 @@ const tnr::loc::TaughtPath kStraight({{0, 0}, {5, 0}, {10, 0}, {20, 0}});
 
 TEST(ObstacleCorridor, ABoxOnThePathIsAtItsDistanceFromTheFrontBumper) {
   const CorridorQuery q = query_at(2.0, 0.0, 0.0);
-  FeatureCloud c(4000);
+  FeatureCloud c(8000);
   add_box(c, q, 4.5, 0.0, 0.0, 1.0, PointClass::Vertical);  // its near face at 4.2 m
-  const auto ob = obstacle_ahead(c, q, kStraight, SafetyConfig{});
+  const auto ob = ObstacleCorridor(SafetyConfig{}).ahead(c, q, kStraight);
   EXPECT_GT(ob.points, 0u);
   EXPECT_NEAR(ob.distance_m, 4.2 - 2.0 - 0.5, 1e-3);
   EXPECT_NEAR(ob.nearest_xy.x(), 4.2, 1e-3);
@@ -52,7 +60,7 @@ TEST(ObstacleCorridor, ABoxOnThePathIsAtItsDistanceFromTheFrontBumper) {
 
 TEST(ObstacleCorridor, BesideTheCorridorOverheadOrOnTheGroundIsNoObstacle) {
   const CorridorQuery q = query_at(2.0, 0.0, 0.0);
-  FeatureCloud c(8000);
+  FeatureCloud c(16000);
   add_box(c, q, 4.0, 1.2, 0.0, 1.0, PointClass::Vertical);    // beside: 0.9 m to its near side
   add_box(c, q, 4.0, 0.0, 1.5, 1.8, PointClass::Vertical);    // a bridge deck overhead
   add_box(c, q, 4.0, 0.0, 1.0, 1.2, PointClass::Gap);         // its underside: gap
@@ -60,20 +68,21 @@ TEST(ObstacleCorridor, BesideTheCorridorOverheadOrOnTheGroundIsNoObstacle) {
   add_box(c, q, 3.0, 0.0, 0.2, 0.6, PointClass::Traversable);  // a slope ahead, passable
   add_box(c, q, 1.0, 0.0, 0.2, 0.6, PointClass::Vertical);    // behind the robot
   add_box(c, q, 9.0, 0.0, 0.2, 0.6, PointClass::Vertical);    // beyond the 4 m horizon
-  const auto ob = obstacle_ahead(c, q, kStraight, SafetyConfig{});
+  const auto ob = ObstacleCorridor(SafetyConfig{}).ahead(c, q, kStraight);
   EXPECT_EQ(ob.points, 0u);
   EXPECT_TRUE(std::isinf(ob.distance_m));
 }
 
 TEST(ObstacleCorridor, FewerPointsThanTheMinimumAreRangeNoise) {
   const CorridorQuery q = query_at(0.0, 0.0, 0.0);
-  FeatureCloud c(16);
+  FeatureCloud c(400);
+  add_floor(c, q, 2.0, 0.0);
   const int n = SafetyConfig{}.obstacle_min_points;
   for (int i = 0; i + 1 < n; ++i)
     c.push((q.T_map_sensor.inverse() * Eigen::Vector3d(2.0 + 0.01 * i, 0.0, 0.4)).cast<float>(), PointClass::Vertical);
-  EXPECT_TRUE(std::isinf(obstacle_ahead(c, q, kStraight, SafetyConfig{}).distance_m));
+  EXPECT_TRUE(std::isinf(ObstacleCorridor(SafetyConfig{}).ahead(c, q, kStraight).distance_m));
   c.push((q.T_map_sensor.inverse() * Eigen::Vector3d(2.2, 0.0, 0.4)).cast<float>(), PointClass::Vertical);
-  EXPECT_NEAR(obstacle_ahead(c, q, kStraight, SafetyConfig{}).distance_m, 1.5, 1e-6);
+  EXPECT_NEAR(ObstacleCorridor(SafetyConfig{}).ahead(c, q, kStraight).distance_m, 1.5, 1e-6);
 }
 
 TEST(ObstacleCorridor, AJumpBetweenTwoStretchesDoesNotPullAPointBesideTheRouteIntoTheCorridor) {
@@ -81,16 +90,33 @@ TEST(ObstacleCorridor, AJumpBetweenTwoStretchesDoesNotPullAPointBesideTheRouteIn
   // the jump's end is the nearest route point for what lies left of it and a little before it.
   const tnr::loc::TaughtPath path({{0, 0}, {1.0, 0}, {2.0, 0}, {2.0014, 0.006}, {3.0, 0.006}, {6.0, 0.006}}, {0, 3});
   const CorridorQuery q = query_at(0.5, 0.0, 0.0);
-  FeatureCloud c(4000);
+  FeatureCloud c(8000);
   add_box(c, q, 1.85, 1.3, 0.2, 0.8, PointClass::Vertical);  // a door frame 1.3 m to the left
-  EXPECT_EQ(obstacle_ahead(c, q, path, SafetyConfig{}).points, 0u);
+  EXPECT_EQ(ObstacleCorridor(SafetyConfig{}).ahead(c, q, path).points, 0u);
+}
+
+TEST(ObstacleCorridor, WithNoReturnUnderItADeckAheadIsMeasuredFromTheSteepestGround) {
+  // A deck 1.5-1.8 m up, 2 m ahead, nothing seen under it: its ground is at most 15 deg of
+  // slope above the robot's plane (0.52 m), so it stands 1 m above that, over the robot.
+  const CorridorQuery q = query_at(0.0, 0.0, 0.0);
+  FeatureCloud c(4000);
+  for (double dy = -0.3; dy <= 0.3; dy += 0.1)
+    for (double z = 1.5; z <= 1.8; z += 0.1)
+      c.push((q.T_map_sensor.inverse() * Eigen::Vector3d(2.0, dy, z)).cast<float>(), PointClass::Vertical);
+  EXPECT_EQ(ObstacleCorridor(SafetyConfig{}).ahead(c, q, kStraight).points, 0u);
+  // The same at 0.5-0.8 m: under the robot's height above that ground-at-most: an obstacle.
+  FeatureCloud low(4000);
+  for (double dy = -0.3; dy <= 0.3; dy += 0.1)
+    for (double z = 0.9; z <= 1.2; z += 0.1)
+      low.push((q.T_map_sensor.inverse() * Eigen::Vector3d(2.0, dy, z)).cast<float>(), PointClass::Vertical);
+  EXPECT_GT(ObstacleCorridor(SafetyConfig{}).ahead(low, q, kStraight).points, 0u);
 }
 
 TEST(ObstacleCorridor, AnEdgeCountsAsAVerticalDoes) {
   const CorridorQuery q = query_at(0.0, 0.0, 0.0);
-  FeatureCloud c(2000);
+  FeatureCloud c(4000);
   add_box(c, q, 2.0, 0.0, 0.2, 0.3, PointClass::Edge);  // a kerb-like step
-  EXPECT_GT(obstacle_ahead(c, q, kStraight, SafetyConfig{}).points, 0u);
+  EXPECT_GT(ObstacleCorridor(SafetyConfig{}).ahead(c, q, kStraight).points, 0u);
 }
 
 TEST(ObstacleCorridor, TheCorridorFollowsTheBendAndTheOffset) {
@@ -102,59 +128,41 @@ TEST(ObstacleCorridor, TheCorridorFollowsTheBendAndTheOffset) {
   CorridorQuery q = query_at(4.0, 0.0, 0.0);
   const Eigen::Vector2d on_bend(5 + 3 * std::sin(0.6), 3 - 3 * std::cos(0.6));  // 1.8 m along the bend
   const Eigen::Vector2d straight_ahead(8.0, 0.0);  // ahead on a straight corridor, 1.2 m outside the bend
-  FeatureCloud c(4000);
+  FeatureCloud c(8000);
   add_box(c, q, straight_ahead.x(), straight_ahead.y(), 0.2, 0.6, PointClass::Vertical);
-  EXPECT_EQ(obstacle_ahead(c, q, path, SafetyConfig{}).points, 0u);  // off the bend: outside the corridor
+  EXPECT_EQ(ObstacleCorridor(SafetyConfig{}).ahead(c, q, path).points, 0u);  // off the bend: outside the corridor
   add_box(c, q, on_bend.x(), on_bend.y(), 0.2, 0.6, PointClass::Vertical);
-  const auto ob = obstacle_ahead(c, q, path, SafetyConfig{});
+  const auto ob = ObstacleCorridor(SafetyConfig{}).ahead(c, q, path);
   EXPECT_GT(ob.points, 0u);
   EXPECT_NEAR(ob.distance_m, 1.0 + 1.8 - 0.5 - 0.3, 0.15);
   // Driving 0.8 m to the left of the path, the box on the path (0.3 m half-size) lies outside
   // the corridor's 0.34 m half-width.
   q.offset_m = 0.8;
-  EXPECT_EQ(obstacle_ahead(c, q, path, SafetyConfig{}).points, 0u);
+  EXPECT_EQ(ObstacleCorridor(SafetyConfig{}).ahead(c, q, path).points, 0u);
 }
 
 // A ramp rising at 10 degrees from x = 3 m: the underpass's crease, where the ramp's surface
 // stands over 0.15 m above the plane of a robot still on the flat 1 m on.
 double ramp_z(double x) { return x < 3.0 ? 0.0 : (x - 3.0) * std::tan(10.0 * M_PI / 180.0); }
 
-void add_ramp(std::vector<Eigen::Vector3f>& out, const CorridorQuery& q) {
-  for (double x = 0.0; x <= 8.0; x += 0.05)
-    for (double y = -1.5; y <= 1.5; y += 0.05)
-      out.push_back((q.T_map_sensor.inverse() * Eigen::Vector3d(x, y, ramp_z(x))).cast<float>());
-}
-
 TEST(ObstacleCorridor, ARampRisingAheadIsGroundAndABoxStandingOnItIsAnObstacle) {
   const CorridorQuery q = query_at(1.0, 0.0, 0.0);
-  std::vector<Eigen::Vector3f> scan;
-  add_ramp(scan, q);
-  tnr::mapping::ElevationMap map(tnr::mapping::ElevationMapConfig{});
-  map.move_to(Eigen::Vector2d(1.0, 0.0));
-  map.insert(scan, q.T_map_sensor);
-  map.classify();
-  // The ramp's surface 1-3 m up the slope, labelled edge as the crease's cells were.
-  FeatureCloud ramp(4000);
-  for (double x = 4.0; x <= 6.0; x += 0.1)
-    for (double y = -0.2; y <= 0.2; y += 0.1)
-      ramp.push((q.T_map_sensor.inverse() * Eigen::Vector3d(x, y, ramp_z(x))).cast<float>(), PointClass::Edge);
-  EXPECT_GT(obstacle_ahead(ramp, q, kStraight, SafetyConfig{}).points, 0u);  // from the robot's plane: a wall
-  EXPECT_EQ(obstacle_ahead(ramp, q, kStraight, SafetyConfig{}, &map).points, 0u);
-  ASSERT_TRUE(tnr::runtime::local_ground_z(map, {5.0, 0.0}, 0.3).has_value());
-  // The lowest cell within 0.3 m: 0.25-0.35 m down the slope (its fused height is its mean).
-  EXPECT_NEAR(*tnr::runtime::local_ground_z(map, {5.0, 0.0}, 0.3), ramp_z(4.7), 0.03);
-  // A box 0.2-0.6 m tall standing on the ramp at 4.5 m.
-  FeatureCloud box(4000);
-  std::vector<Eigen::Vector3f> box_points;
-  for (double dy = -0.3; dy <= 0.3; dy += 0.05)
-    for (double z = 0.0; z <= 0.6; z += 0.05) {
-      const Eigen::Vector3d p(4.5, dy, ramp_z(4.5) + z);
-      box_points.push_back((q.T_map_sensor.inverse() * p).cast<float>());
-      if (z >= 0.2) box.push(box_points.back(), PointClass::Vertical);
+  // The scan: the flat, then the ramp, its surface 1-3 m up the slope labelled edge as the
+  // crease's cells were.
+  FeatureCloud c(20000);
+  for (double x = 1.6; x <= 7.0; x += 0.05)
+    for (double y = -0.5; y <= 0.5; y += 0.05) {
+      const bool up_the_ramp = x >= 4.0 && x <= 6.0;
+      c.push((q.T_map_sensor.inverse() * Eigen::Vector3d(x, y, ramp_z(x))).cast<float>(),
+             up_the_ramp ? PointClass::Edge : PointClass::Traversable);
     }
-  map.insert(box_points, q.T_map_sensor);
-  map.classify();
-  const auto ob = obstacle_ahead(box, q, kStraight, SafetyConfig{}, &map);
+  // Above the robot's own plane it would be a wall across the path; above its ground, nothing.
+  EXPECT_EQ(ObstacleCorridor(SafetyConfig{}).ahead(c, q, kStraight).points, 0u);
+  // A box 0.6 m tall standing on the ramp at 4.5 m.
+  for (double dy = -0.3; dy <= 0.3; dy += 0.05)
+    for (double z = 0.0; z <= 0.6; z += 0.05)
+      c.push((q.T_map_sensor.inverse() * Eigen::Vector3d(4.5, dy, ramp_z(4.5) + z)).cast<float>(), PointClass::Vertical);
+  const auto ob = ObstacleCorridor(SafetyConfig{}).ahead(c, q, kStraight);
   EXPECT_GT(ob.points, 0u);
   EXPECT_NEAR(ob.distance_m, 4.5 - 1.0 - 0.5, 1e-3);
 }

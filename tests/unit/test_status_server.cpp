@@ -113,6 +113,7 @@ TEST(StatusServer, TheSocketPlaceFollowsTheEnvironmentAndNoneTurnsItOff) {
   ::setenv("RUNTIME_DIRECTORY", "/run/tnr:/run/other", 1);
   EXPECT_EQ(tnr::runtime::default_status_socket(), "/run/tnr/tnr.sock");
   ::unsetenv("RUNTIME_DIRECTORY");
+  ::setenv("TNR_STATUS_SOCKET", "none", 1);  // as the suite runs (tests/support/test_environment.cpp)
 }
 
 }  // namespace

@@ -23,7 +23,7 @@ class PerceptionSink final : public drivers::ScanSink {
                  const ClosedLoopOptions& options, const Eigen::Isometry3d& base_from_sensor,
                  const ClosedLoopRepeat::ScanObserver& observe, ClosedLoopResult& result)
       : localiser_(localiser), path_(path), shared_(shared), options_(options), base_from_sensor_(base_from_sensor),
-        observe_(observe), result_(result), track_(options.odometry_capacity) {
+        observe_(observe), result_(result), track_(options.odometry_capacity), corridor_(options.drive.safety) {
     track_.set_max_extrapolation_s(kOdometryLead_s);
   }
 
@@ -69,8 +69,7 @@ class PerceptionSink final : public drivers::ScanSink {
     if (have_pose_) {
       // Every point of the scan (not the ICP's downsampled cloud, whose points sit anywhere in
       // their 0.25 m voxel), classed by the cell of the elevation map it falls in.
-      const ObstacleAhead ob =
-          obstacle_ahead(localiser_.last_points(), localiser_.elevation(), q, path_, options_.drive.safety);
+      const ObstacleAhead ob = corridor_.ahead(localiser_.last_points(), localiser_.elevation(), q, path_);
       out.obstacle_distance_m = ob.distance_m;
       out.obstacle_x_m = ob.nearest_xy.x();
       out.obstacle_y_m = ob.nearest_xy.y();
@@ -119,6 +118,7 @@ class PerceptionSink final : public drivers::ScanSink {
   const ClosedLoopRepeat::ScanObserver& observe_;
   ClosedLoopResult& result_;
   loc::OdometryTrack track_;
+  ObstacleCorridor corridor_;
   bool have_pose_ = false;
   std::uint64_t allocations_at_start_ = 0, localised_scans_ = 0;
   double scan_to_pose_max_ms_ = 0;

@@ -32,10 +32,11 @@ struct SafetyConfig {
   double reaction_s = 0.15;         // scan age + one control period, at the current speed
   // A point is an obstacle between this height above its local ground and the robot's height.
   double obstacle_min_height_m = 0.15;
-  // Its local ground: the lowest fused cell height of the elevation map within this radius of it
-  // (a box's foot, the ramp's own surface). Not the robot's plane: a ramp rising ahead of a
-  // robot still on the flat stood 0.15 m above that plane 1 m on (docs/closed_loop.md).
+  // Its local ground: the scan's lowest return within this radius of it (runtime/scan_ground.hpp),
+  // never higher above the robot's plane than a ground this steep would rise that far ahead (a
+  // deck with no return under it is not the ground).
   double ground_radius_m = 0.3;
+  double max_ground_slope_deg = 15.0;
 };
 
 struct DriveConfig {

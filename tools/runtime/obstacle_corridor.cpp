@@ -8,20 +8,6 @@ namespace {
 constexpr std::size_t kWholePath = static_cast<std::size_t>(-1);  // point_at over every stretch
 }  // namespace
 
-std::optional<float> local_ground_z(const mapping::ElevationMap& map, const Eigen::Vector2d& xy,
-                                    double radius_m) noexcept {
-  const double step = map.config().resolution_m;
-  const int n = static_cast<int>(std::floor(radius_m / step));
-  std::optional<float> lowest;
-  for (int i = -n; i <= n; ++i)
-    for (int j = -n; j <= n; ++j) {
-      if (i * i + j * j > n * n) continue;
-      const auto cell = map.cell_at(xy + step * Eigen::Vector2d(i, j));
-      if (cell && (!lowest || cell->height < *lowest)) lowest = cell->height;
-    }
-  return lowest;
-}
-
 namespace {
 
 // How far across the robot (its base frame's y) the corridor reaches over the horizon: the
@@ -44,21 +30,37 @@ void corridor_y_bounds(const CorridorQuery& q, const loc::TaughtPath& path, cons
   hi = static_cast<float>(y_hi + widen);
 }
 
+}  // namespace
+
+ObstacleCorridor::ObstacleCorridor(const SafetyConfig& config)
+    : config_(config),
+      slope_(std::tan(config.max_ground_slope_deg * M_PI / 180.0)),
+      ground_(config.front_m + config.obstacle_horizon_m + 1.0,
+              config.front_m + config.obstacle_horizon_m + config.corridor_half_width_m + 3.5) {}
+
 // The rule over the points of a scan (sensor frame) and their class (`class_of(i, xy)`, xy the
 // point in the map frame): only what passes the cheap box in the base frame is classed.
 template <class ClassOf>
-ObstacleAhead scan_corridor(std::span<const Eigen::Vector3f> points, ClassOf class_of, const CorridorQuery& q,
-                            const loc::TaughtPath& path, const SafetyConfig& c, const mapping::ElevationMap* ground) noexcept {
+ObstacleAhead ObstacleCorridor::scan(std::span<const Eigen::Vector3f> points, ClassOf class_of, const CorridorQuery& q,
+                                     const loc::TaughtPath& path) noexcept {
+  const SafetyConfig& c = config_;
   ObstacleAhead out;
   const Eigen::Isometry3f base_from_sensor = q.base_from_sensor.cast<float>();
   const Eigen::Isometry3f map_from_sensor = q.T_map_sensor.cast<float>();
   const double reach = c.front_m + c.obstacle_horizon_m;
   float y_lo = 0, y_hi = 0;
   corridor_y_bounds(q, path, c, y_lo, y_hi);
+  const auto in_box = [&](const Eigen::Vector3f& b) {
+    return b.x() >= 0.0f && b.x() <= reach + 1.0 && b.y() >= y_lo && b.y() <= y_hi;
+  };
+  // The scan's ground in the box first: every return in it, whatever its class.
+  ground_.clear();
+  for (const Eigen::Vector3f& p : points)
+    if (const Eigen::Vector3f b = base_from_sensor * p; in_box(b)) ground_.add(b);
   for (std::size_t i = 0; i < points.size(); ++i) {
     // A cheap box in the base frame first; the class and the path coordinates only for what is left.
     const Eigen::Vector3f b = base_from_sensor * points[i];
-    if (b.x() < 0.0f || b.x() > reach + 1.0 || b.y() < y_lo || b.y() > y_hi) continue;
+    if (!in_box(b)) continue;
     const Eigen::Vector3f p_map = map_from_sensor * points[i];
     const Eigen::Vector2d xy = p_map.head<2>().cast<double>();
     const mapping::PointClass cls = class_of(i, xy);
@@ -73,9 +75,10 @@ ObstacleAhead scan_corridor(std::span<const Eigen::Vector3f> points, ClassOf cla
     // near points a metre off the route (a door frame 1.3 m to the side measured 0.6 m).
     const double off = std::copysign((xy - path.point_at(at.along_track, kWholePath)).norm(), at.cross_track);
     if (std::abs(off - q.offset_m) > c.corridor_half_width_m) continue;
-    // Last, for the few points inside the corridor: up to (2r/res)^2 cell look-ups each.
-    const std::optional<float> ground_z = ground ? local_ground_z(*ground, xy, c.ground_radius_m) : std::nullopt;
-    const double height = ground_z ? p_map.z() - *ground_z : b.z();
+    // Last, for the few points inside the corridor: up to (2r/0.1 m)^2 bins each.
+    const double rise = std::max(0.0, static_cast<double>(b.x())) * slope_;
+    const std::optional<float> low = ground_.lowest_near(b, c.ground_radius_m);
+    const double height = b.z() - std::min(low ? static_cast<double>(*low) : 0.0, rise);
     if (height < c.obstacle_min_height_m || height > q.robot_height_m) continue;
     ++out.points;
     const double d = std::max(ahead, 0.0);
@@ -91,21 +94,19 @@ ObstacleAhead scan_corridor(std::span<const Eigen::Vector3f> points, ClassOf cla
   return out;
 }
 
-}  // namespace
-
-ObstacleAhead obstacle_ahead(const mapping::FeatureCloud& cloud, const CorridorQuery& q, const loc::TaughtPath& path,
-                             const SafetyConfig& c, const mapping::ElevationMap* ground) noexcept {
+ObstacleAhead ObstacleCorridor::ahead(const mapping::FeatureCloud& cloud, const CorridorQuery& q,
+                                      const loc::TaughtPath& path) noexcept {
   const auto classes = cloud.classes();
-  return scan_corridor(cloud.points(), [&](std::size_t i, const Eigen::Vector2d&) { return classes[i]; }, q, path, c, ground);
+  return scan(cloud.points(), [&](std::size_t i, const Eigen::Vector2d&) { return classes[i]; }, q, path);
 }
 
-ObstacleAhead obstacle_ahead(std::span<const Eigen::Vector3f> points_sensor, const mapping::ElevationMap& map,
-                             const CorridorQuery& q, const loc::TaughtPath& path, const SafetyConfig& c) noexcept {
+ObstacleAhead ObstacleCorridor::ahead(std::span<const Eigen::Vector3f> points_sensor, const mapping::ElevationMap& map,
+                                      const CorridorQuery& q, const loc::TaughtPath& path) noexcept {
   const auto class_of = [&](std::size_t, const Eigen::Vector2d& xy) {
     const auto cell = map.cell_at(xy);
     return cell ? cell->cls : mapping::PointClass::Unknown;
   };
-  return scan_corridor(points_sensor, class_of, q, path, c, &map);
+  return scan(points_sensor, class_of, q, path);
 }
 
 }  // namespace tnr::runtime

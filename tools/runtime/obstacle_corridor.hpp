@@ -7,15 +7,13 @@
 // A point counts only between `obstacle_min_height_m` (0.15 m) above its local ground and the
 // robot's height: a bridge or a branch overhead (seed 002's gap class, and anything above the
 // robot) is not an obstacle, and neither is ground seen in a cell that was once vertical, nor
-// a ramp's surface rising ahead. The local ground is the lowest fused height (seed 002 eq. 1)
-// of the elevation map's cells within `ground_radius_m` of the point (local_ground_z): the
-// floor round a box's foot, a ramp's own surface. The fused height, not the lowest return: the
-// lowest of thousands of noisy floor returns lies centimetres under the floor and never rises
-// again (the hallway stopped at 0.5 m offset for floor noise). Without a map, or where it has
-// seen nothing near, the base's own ground plane. The elevation map
-// keeps every height it fused (the height spread that makes a cell vertical never decays), so
-// a cell an obstacle left stays "vertical"; the scan's own point heights say whether anything
-// stands there now.
+// a ramp's surface rising ahead. The local ground is the scan's own lowest return within
+// `ground_radius_m` of the point (ScanGround: the floor round a box's foot, a ramp's surface),
+// but never higher above the robot's plane than a `max_ground_slope_deg` (15 deg) slope rises
+// over the distance ahead: a deck or a box top with no return under it is not the ground.
+// The elevation map keeps every height it fused (the height spread that makes a cell vertical
+// never decays), so a cell an obstacle left stays "vertical"; the scan's own point heights say
+// whether anything stands there now.
 #include <Eigen/Geometry>
 #include <cstddef>
 #include <limits>
@@ -24,6 +22,7 @@
 
 #include "runtime/drive_config.hpp"
 #include "tnr/localisation/taught_path.hpp"
+#include "runtime/scan_ground.hpp"
 #include "tnr/mapping/elevation_map.hpp"
 #include "tnr/mapping/feature_cloud.hpp"
 
@@ -43,18 +42,25 @@ struct ObstacleAhead {
   Eigen::Vector2d nearest_xy = Eigen::Vector2d::Zero();         // map frame
 };
 
-// The lowest fused height (map frame) of the observed cells within `radius_m` of `xy`, if any.
-std::optional<float> local_ground_z(const mapping::ElevationMap& map, const Eigen::Vector2d& xy,
-                                    double radius_m) noexcept;
+class ObstacleCorridor {
+ public:
+  // Sizes the ground grid for the box ahead (front + horizon, and as wide) once.
+  explicit ObstacleCorridor(const SafetyConfig& config);
+  // `cloud`: a scan's classified points in the sensor frame.
+  ObstacleAhead ahead(const mapping::FeatureCloud& cloud, const CorridorQuery& query, const loc::TaughtPath& path) noexcept;
+  // The same over a scan's raw points (sensor frame), each classed by `map`'s cell only once it
+  // lies in the box ahead: the runtime's form (labelling all ~60k points of a scan first cost
+  // 5-7 ms of the scan's 20 ms budget).
+  ObstacleAhead ahead(std::span<const Eigen::Vector3f> points_sensor, const mapping::ElevationMap& map,
+                      const CorridorQuery& query, const loc::TaughtPath& path) noexcept;
 
-// `cloud`: the scan's classified points in the sensor frame (the localiser's last cloud);
-// `ground`: the elevation map they were classed by (null: heights from the base's plane).
-ObstacleAhead obstacle_ahead(const mapping::FeatureCloud& cloud, const CorridorQuery& query, const loc::TaughtPath& path,
-                             const SafetyConfig& config, const mapping::ElevationMap* ground = nullptr) noexcept;
-// The same over a scan's raw points (sensor frame), each classed by `map`'s cell only once it
-// lies in the box ahead: the runtime's form (labelling all ~60k points of a scan first cost
-// 5-7 ms of the scan's 20 ms budget).
-ObstacleAhead obstacle_ahead(std::span<const Eigen::Vector3f> points_sensor, const mapping::ElevationMap& map,
-                             const CorridorQuery& query, const loc::TaughtPath& path, const SafetyConfig& config) noexcept;
+ private:
+  template <class ClassOf>
+  ObstacleAhead scan(std::span<const Eigen::Vector3f> points, ClassOf class_of, const CorridorQuery& q,
+                     const loc::TaughtPath& path) noexcept;
+  SafetyConfig config_;
+  double slope_;  // tan(max_ground_slope_deg)
+  ScanGround ground_;
+};
 
 }  // namespace tnr::runtime

@@ -24,5 +24,5 @@ add_library(tnr_sim STATIC
 )
 target_include_directories(tnr_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tnr_sim PUBLIC tnr::drivers tnr::config Eigen3::Eigen Threads::Threads PRIVATE nlohmann_json::nlohmann_json)
-# World files named without a path are looked up here.
-target_compile_definitions(tnr_sim PRIVATE TNR_WORLDS_DIR="${TNR_CONFIG_DIR}/worlds")
+# World files named without a path are looked up in the configuration folder's worlds/.
+target_link_libraries(tnr_sim PRIVATE tnr_config_dir)

@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "tnr/config/config_file.hpp"
+#include "tnr/config_dir.hpp"
 #include "world_build.hpp"
 #include "world_impl.hpp"
 
@@ -17,7 +18,7 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 std::filesystem::path resolve(const std::filesystem::path& file) {
   if (file.extension() == ".yaml") return file;
-  return std::filesystem::path(TNR_WORLDS_DIR) / (file.string() + ".yaml");
+  return tnr::tools::find_config_dir() / "worlds" / (file.string() + ".yaml");  // docs/deploy.md's rule
 }
 
 Ground read_ground(config::Section& s, WorldBuilder& b) {

@@ -47,6 +47,7 @@ void load_drive_settings(config::Section& d, runtime::DriveConfig& c) {
     k.obstacle_horizon_m = f->real("obstacle_horizon", 4.0, 0.5, 50.0);
     k.obstacle_min_height_m = f->real("obstacle_min_height", 0.15, 0.02, 2.0);
     k.ground_radius_m = f->real("ground_radius", 0.3, 0.0, 2.0);
+    k.max_ground_slope_deg = f->real("max_ground_slope_deg", 15.0, 0.0, 45.0);
     k.reaction_s = f->real("reaction_s", 0.15, 0.0, 10.0);
     f->finish();
   }
