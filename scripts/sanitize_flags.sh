@@ -19,7 +19,10 @@ TNR_SANITIZE_FLAGS=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITH
 #    ones need the simulator's real time, which ASan's ray casting does not keep under load.
 #    Their parts run under the sanitizers on their own: the runtime's pieces in
 #    PathTracker.*, SafetyMonitor.*, ObstacleCorridor.*, LatestSlot.*, SpscRing.*, the served
-#    robot in RobotServer.*, the bus in SlcanUdpBus.*, teach and Ctrl-C in TeachRepeatCli.*;
+#    robot in RobotServer.*, the bus in SlcanUdpBus.*, teach and Ctrl-C in TeachRepeatCli.*,
+#    the status socket and sd_notify in StatusServer.*, ServiceNotifier.* (the network-namespace
+#    drive RepeatDriveCli.TheSameDrive... is a closed-loop run too, and StatusCli.* simulates,
+#    teaches and replays a pass: 140 s under ASan against 15 s in release);
 #  - the Debian package's checks Package.* (tests/package/): they pack and lint the release
 #    build's binary, which a sanitized tnr is not; the config lookup and the units still run.
-TNR_SANITIZE_SKIP='^(Package\.|TeachRepeat\.|PruneSim\.HallwayKeepsAFractionBelowTheForest$|PruneSim\.DeterministicAndThreadCountIndependent$|Cli\.DemoTeachesPrunesAndRepeatsASimulatedRoute$|ClosedLoop\.|RepeatDriveCli\.CtrlC|TeachRepeatCli\.PrunedMapStillLocalisesTheRepeatAtItsOffset$)'
+TNR_SANITIZE_SKIP='^(Package\.|TeachRepeat\.|PruneSim\.HallwayKeepsAFractionBelowTheForest$|PruneSim\.DeterministicAndThreadCountIndependent$|Cli\.DemoTeachesPrunesAndRepeatsASimulatedRoute$|ClosedLoop\.|RepeatDriveCli\.(CtrlC|TheSameDrive)|StatusCli\.|TeachRepeatCli\.PrunedMapStillLocalisesTheRepeatAtItsOffset$)'
