@@ -1,5 +1,7 @@
 #include "tnr/localisation/node_prefetcher.hpp"
 
+#include "tnr/localisation/background_thread.hpp"
+
 namespace tnr::loc {
 
 NodePrefetcher::NodePrefetcher(const IcpConfig& icp, LocalMapSource& map)
@@ -42,6 +44,7 @@ PrefetchStatus NodePrefetcher::take(std::size_t index, IcpTarget& target, bool w
 }
 
 void NodePrefetcher::run() {
+  run_as_background_thread();  // a node's target is built behind the perception thread, never ahead
   std::unique_lock<std::mutex> lock(mutex_);
   for (;;) {
     wake_.wait(lock, [&] { return quit_ || (requested_ != kNone && requested_ != prepared_ && requested_ != failed_); });

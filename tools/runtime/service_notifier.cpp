@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cstdlib>
 
+#include "tnr/localisation/background_thread.hpp"
+
 namespace tnr::runtime {
 
 ServiceNotifier::ServiceNotifier(ServiceHooks hooks) : hooks_(std::move(hooks)) {
@@ -27,6 +29,7 @@ ServiceNotifier::~ServiceNotifier() {
 }
 
 void ServiceNotifier::run() {
+  loc::run_as_background_thread();
   using Clock = std::chrono::steady_clock;
   constexpr auto kTick = std::chrono::milliseconds(100);
   const auto tick = watchdog_.count() > 0 ? std::min<Clock::duration>(kTick, watchdog_) : Clock::duration(kTick);

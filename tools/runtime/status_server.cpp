@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "runtime/safety_monitor.hpp"
+#include "tnr/localisation/background_thread.hpp"
 
 namespace tnr::runtime {
 namespace {
@@ -116,6 +117,7 @@ StatusServer::~StatusServer() {
 }
 
 void StatusServer::run() noexcept {
+  loc::run_as_background_thread();
   while (!quit_) {
     pollfd p{fd_, POLLIN, 0};
     if (::poll(&p, 1, 100) <= 0) continue;

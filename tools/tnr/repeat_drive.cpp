@@ -17,6 +17,7 @@
 #include "runtime/status_server.hpp"
 #include "tnr/base_bus.hpp"
 #include "tnr/cli_support.hpp"
+#include "tnr/localisation/background_thread.hpp"
 
 namespace tnr::tools {
 namespace {
@@ -40,6 +41,7 @@ class ProgressLine {
 
  private:
   void run() {
+    loc::run_as_background_thread();
     std::unique_lock lock(mutex_);
     while (!wake_.wait_for(lock, std::chrono::seconds(1), [this] { return quit_; })) {
       runtime::ControlStatus s;
