@@ -1,4 +1,4 @@
-# Clearpath Husky A200, internal motor bus: TI/Puma controllers (PROTOCOLS.md 2.2, 2.4).
+# Clearpath Husky A200, internal motor bus: TI/Puma controllers (docs/protocols.md 2.2, 2.4).
 # The A200 normally talks to its host over serial (Horizon); this file serves a host wired to
 # the internal CAN bus. ASSUMED (not in the sources found): device ids 2..5 in RL FL FR RR order.
 protocol: puma

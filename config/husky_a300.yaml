@@ -1,4 +1,4 @@
-# Clearpath Husky A300: four Lynx motor controllers on CAN (PROTOCOLS.md 2.3-2.4).
+# Clearpath Husky A300: four Lynx motor controllers on CAN (docs/protocols.md 2.3-2.4).
 # Units: metres, seconds, radians. Every key is optional (the value shown is the default).
 protocol: lynx
 bus: can://vcan0               # the A300 bridges the MCU's motor bus to vcan0

@@ -248,7 +248,7 @@ void BaseFirmwareModel::receive_puma(const can::Frame& frame, double now_s) noex
     case puma::Id::PositionRef: r.position_ref = p[0]; return;
     case puma::Id::ConfigEncoderLines: r.encoder_lines = static_cast<std::uint16_t>(d.integer); return;
     case puma::Id::StatusPower:
-      // PROTOCOLS.md 2.2: "host writes 1 and expects 0" -- modelled literally: writing 1 clears
+      // docs/protocols.md 2.2: "host writes 1 and expects 0" -- modelled literally: writing 1 clears
       // the flag (write-one-to-clear, like a hardware status register); any other value leaves
       // it. Odd for a "set" message, but it is what driver.cpp does and checks.
       if (d.integer == 1) r.power_flag = 0;
@@ -274,7 +274,7 @@ void BaseFirmwareModel::reply_puma(std::size_t wheel, puma::Id id) noexcept {
     case Id::StatusTemperature: push(puma::encode_8_8(id, dev, kMotorTemperatureC)); return;
     case Id::StatusOutVoltage: push(puma::encode_8_8(id, dev, duty * bus_v)); return;
     case Id::StatusAnalog: push(puma::encode_8_8(id, dev, 0.0)); return;
-    // PROTOCOLS.md 2.2: VOLTOUT reads back as duty = raw / 32768.
+    // docs/protocols.md 2.2: VOLTOUT reads back as duty = raw / 32768.
     case Id::StatusVoltageOut:
       push(raw16(id, dev, static_cast<std::uint16_t>(static_cast<std::int16_t>(std::lround(duty * 32767.0)))));
       return;

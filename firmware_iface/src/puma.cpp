@@ -113,7 +113,7 @@ can::Frame encode_8_8(Id id, std::uint8_t device, double value) noexcept {
 }
 
 std::vector<can::Frame> startup_sequence(std::uint8_t device, const StartupSettings& s) {
-  // Clearing the power flag is a write of 1 (PROTOCOLS.md 2.2: "host writes 1 and expects 0";
+  // Clearing the power flag is a write of 1 (docs/protocols.md 2.2: "host writes 1 and expects 0";
   // driver.cpp configureParams writes 1 while lastPower() == 1).
   return {
       encode_u8(Id::StatusPower, device, 1),

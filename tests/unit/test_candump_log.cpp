@@ -56,7 +56,7 @@ TEST(CandumpParse, ProtocolsExamplePumaSpeedSet) {
   EXPECT_EQ(l.interface, "vcan0");
   EXPECT_EQ(l.time, (LogTime{1700000000u, 123456000u}));
   EXPECT_NEAR(l.frame.stamp_s, 1700000000.123456, 1e-6);
-  // 16.16 little-endian: 0x02F264F9 / 65536 = 754.39 RPM, as PROTOCOLS.md says.
+  // 16.16 little-endian: 0x02F264F9 / 65536 = 754.39 RPM, as docs/protocols.md says.
   const std::int32_t raw = static_cast<std::int32_t>(l.frame.frame.data[0] | l.frame.frame.data[1] << 8 |
                                                      l.frame.frame.data[2] << 16 | l.frame.frame.data[3] << 24);
   EXPECT_NEAR(raw / 65536.0, 754.4, 0.05);

@@ -23,7 +23,7 @@ can::Frame frame(std::uint32_t can_id, std::initializer_list<std::uint8_t> bytes
 }  // namespace
 
 TEST(Lynx, VelocityDemandKnownVector) {
-  // PROTOCOLS.md 2.3: VELOCITY_DEMAND to node 101 has id 0x003035E5.
+  // docs/protocols.md 2.3: VELOCITY_DEMAND to node 101 has id 0x003035E5.
   EXPECT_EQ(lynx::make_id(Message::VelocityDemand, 101), 0x003035E5u);
   const can::Frame f = lynx::encode_velocity_demand(101, 1.0f);
   EXPECT_EQ(f.can_id, 0x803035E5u);

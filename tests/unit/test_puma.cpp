@@ -27,7 +27,7 @@ constexpr std::uint32_t api(std::uint32_t cls, std::uint32_t index) { return 0x0
 }  // namespace
 
 TEST(Puma, KnownVectorSpeedSet) {
-  // PROTOCOLS.md 2.6: 02020482#F964F202 = device 2 SPD_SET 754.4 RPM.
+  // docs/protocols.md 2.6: 02020482#F964F202 = device 2 SPD_SET 754.4 RPM.
   const can::Frame f = frame(0x80000000u | 0x02020482u, {0xF9, 0x64, 0xF2, 0x02});
   puma::Decoded d;
   ASSERT_EQ(puma::decode(f, d), DecodeStatus::Ok);
@@ -44,7 +44,7 @@ TEST(Puma, KnownVectorSpeedSet) {
 }
 
 TEST(Puma, IdsFollowTheFormula) {
-  // 0x02020000 | class | index << 6 | device (PROTOCOLS.md 2.2).
+  // 0x02020000 | class | index << 6 | device (docs/protocols.md 2.2).
   EXPECT_EQ(static_cast<std::uint32_t>(Id::SpeedSet), api(0x400, 2));
   EXPECT_EQ(static_cast<std::uint32_t>(Id::SpeedP), api(0x400, 3));
   EXPECT_EQ(static_cast<std::uint32_t>(Id::SpeedRef), api(0x400, 6));

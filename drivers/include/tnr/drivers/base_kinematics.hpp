@@ -9,7 +9,7 @@
 namespace tnr::drivers {
 
 struct BaseGeometry {
-  double wheel_radius_m = 0.1625;  // A300 control.yaml (the URDF says 0.1651: PROTOCOLS.md 2.4)
+  double wheel_radius_m = 0.1625;  // A300 control.yaml (the URDF says 0.1651: docs/protocols.md 2.4)
   double track_m = 0.562;
   double track_multiplier = 1.75;
   double effective_track() const noexcept { return track_m * track_multiplier; }

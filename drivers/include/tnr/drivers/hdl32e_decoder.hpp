@@ -6,7 +6,7 @@
 // A firing sequence is the 32 lasers fired once: one block in single-return modes, a pair of
 // blocks (even = last, odd = strongest) in dual mode.
 //
-// Per-point time. The sources disagree (PROTOCOLS.md 1.4), so both choices are settings:
+// Per-point time. The sources disagree (docs/protocols.md 1.4), so both choices are settings:
 //  - firing order: `Sequential` (default): laser j fires at 1.152 us x j, one laser at a time,
 //    as the HDL-32E manual (App. E: 46.08 b + 1.152 j) and velodyne_decoder say. `Paired`
 //    (1.152 x floor(j/2)) is what ros-drivers and foxglove do; it is the VLP-32C's pairing and

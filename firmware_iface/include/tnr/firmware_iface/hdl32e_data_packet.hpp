@@ -1,6 +1,6 @@
 #pragma once
 // Velodyne HDL-32E data packet: the 1206-byte UDP payload sent to port 2368.
-// Layout (PROTOCOLS.md 1.1; HDL-32E User's Manual p19-20):
+// Layout (docs/protocols.md 1.1; HDL-32E User's Manual p19-20):
 //   12 blocks x 100 B: u16 flag 0xEEFF, u16 azimuth (0.01 deg), 32 x {u16 distance (2 mm), u8 intensity}
 //   [1200] u32 microseconds since the top of the hour
 //   [1204] u8 return mode (0x37 strongest, 0x38 last, 0x39 dual; "reserved" before fw 2.2.20.0)

@@ -1,6 +1,6 @@
 #pragma once
 // Velodyne HDL-32E position (GPS/IMU) packet: the 512-byte UDP payload sent to port 8308.
-// Layout (PROTOCOLS.md 1.5; HDL-32E User's Manual Fig. B2; ros-drivers gps_imu branch):
+// Layout (docs/protocols.md 1.5; HDL-32E User's Manual Fig. B2; ros-drivers gps_imu branch):
 //   [14]  3 x {gyro, temperature, accel_x, accel_y}: u16 LE, low 12 bits two's complement
 //   [198] u32 LE microseconds since the top of the hour
 //   [202] u8 PPS status on newer firmware (0 absent, 1 synchronising, 2 locked, 3 error)

@@ -1,6 +1,6 @@
 #pragma once
 // Clearpath Lynx BLDC motor controllers: the CAN protocol of the Husky A300's four drive
-// controllers (PROTOCOLS.md 2.3; clearpath_robot lynx_motor_driver). 29-bit extended ids,
+// controllers (docs/protocols.md 2.3; clearpath_robot lynx_motor_driver). 29-bit extended ids,
 // id = (message << 7) | node. Values travel in each controller's own sense:
 // wheel rad/s (forward positive) = value x the node's direction.
 #include <array>
@@ -31,7 +31,7 @@ constexpr bool status_is_integer(StatusIndex i) noexcept {
          i == StatusIndex::ErrorFlags;
 }
 
-// Status flag bits (status index 4), shared by the driver and the firmware model. PROTOCOLS.md
+// Status flag bits (status index 4), shared by the driver and the firmware model. docs/protocols.md
 // 2.3 lists the index but not the bits; these are clearpath_motor_msgs LynxStatus.msg
 // (STATUS_FLAG_* are bit numbers: ADC_CALIBRATED 0, FOC_ENABLED 1, CALIBRATION_REQUESTED 2,
 // CALIBRATION_CANCELLED 3, ESTOPPED 4), and lynx_motor_driver.cpp sets

@@ -1,6 +1,6 @@
 #pragma once
 // TI / Puma (BDC-RDK24-derived) motor controller protocol: the Husky A200's internal motor
-// bus (PROTOCOLS.md 2.2; clearpath puma_motor_driver). 29-bit extended ids:
+// bus (docs/protocols.md 2.2; clearpath puma_motor_driver). 29-bit extended ids:
 //   id = 0x02020000 | class | index << 6 | device   (type 2 = motor, manufacturer 2 = TI)
 // A read is the same id with DLC 0; the reply carries the same id with data.
 // Fixed point, little-endian: 8.8 = int16/256, 16.16 = int32/65536.
