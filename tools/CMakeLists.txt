@@ -9,7 +9,7 @@ target_compile_definitions(tnr_config_dir PRIVATE TNR_CONFIG_DIR="${TNR_CONFIG_D
 
 # The wiring from config files to driver and algorithm settings, shared with the tests.
 add_library(tnr_wiring STATIC tnr/lidar_settings.cpp tnr/base_settings.cpp
-  tnr/cloud_files.cpp tnr/png_image.cpp tnr/elevation_settings.cpp tnr/icp_settings.cpp
+  tnr/cloud_files.cpp tnr/cloud_pcap_scan.cpp tnr/transform_file.cpp tnr/png_image.cpp tnr/elevation_settings.cpp tnr/icp_settings.cpp
   tnr/teach_repeat_settings.cpp)
 target_include_directories(tnr_wiring PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # cloud_files.cpp: `pcap://FILE#N` decodes with the shipped hdl32e.yaml (tnr_config_dir's rule).

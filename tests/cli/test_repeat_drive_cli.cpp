@@ -26,12 +26,7 @@ using tnr::test::run_tnr;
 using tnr::test::TempDir;
 using tnr::test::free_udp_port;
 
-std::string q(const std::filesystem::path& p) {
-  std::string s(1, '\'');
-  s += p.string();
-  s += '\'';
-  return s;
-}
+std::string q(const std::filesystem::path& p) { return tnr::test::shell_quote(p.string()); }
 
 
 class RepeatDriveCli : public ::testing::Test {

@@ -23,12 +23,7 @@ using namespace std::chrono_literals;
 
 namespace {
 
-std::string q(const std::filesystem::path& p) {
-  std::string s(1, '\'');
-  s += p.string();
-  s += '\'';
-  return s;
-}
+std::string q(const std::filesystem::path& p) { return tnr::test::shell_quote(p.string()); }
 
 std::vector<tnr::sim::TruthSample> read_truth(const std::filesystem::path& file) {
   std::ifstream in(file);

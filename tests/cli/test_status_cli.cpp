@@ -19,12 +19,7 @@ using tnr::test::run_shell;
 using tnr::test::run_tnr;
 using tnr::test::TempDir;
 
-std::string q(const std::filesystem::path& p) {
-  std::string s(1, '\'');  // not "'" + ...: g++ 12's -Wrestrict false positive
-  s += p.string();
-  s += '\'';
-  return s;
-}
+std::string q(const std::filesystem::path& p) { return tnr::test::shell_quote(p.string()); }
 
 TEST(StatusCli, AReplayedRepeatIsSeenThroughItsStatesAndNodesAndItsSocketGoesWithIt) {
   TempDir dir;

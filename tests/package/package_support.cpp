@@ -7,12 +7,6 @@
 
 namespace tnr::test {
 
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (const char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
 bool have_program(const std::string& name) { return run_shell("command -v " + shell_quote(name)).exit_code == 0; }
 
 ScopedEnv::ScopedEnv(std::string name, const std::optional<std::string>& value) : name_(std::move(name)) {

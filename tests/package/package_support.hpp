@@ -1,14 +1,11 @@
 #pragma once
-// What the deployment tests share: shell quoting, a scoped environment variable, and the .deb
+// What the deployment tests share (shell_quote is test_support's): a scoped environment variable, and the .deb
 // that CPack makes of this build tree.
 #include <filesystem>
 #include <optional>
 #include <string>
 
 namespace tnr::test {
-
-// `s` single-quoted for a shell command line.
-std::string shell_quote(const std::string& s);
 
 // Whether `name` is a program on PATH.
 bool have_program(const std::string& name);

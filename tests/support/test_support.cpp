@@ -83,6 +83,12 @@ CommandResult run_shell(const std::string& command_line) {
 
 
 
+std::string shell_quote(const std::string& s) {
+  std::string q(1, '\'');  // not "'" + ...: g++ 12's -Wrestrict false positive
+  for (const char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + '\'';
+}
+
 std::uint16_t free_udp_port() {
   const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
   sockaddr_in a{};

@@ -44,6 +44,8 @@ CommandResult run_tnr(const std::string& args);
 std::uint16_t free_udp_port();
 // Runs a shell command line (for what run_tnr cannot express, e.g. a `timeout` prefix).
 CommandResult run_shell(const std::string& command_line);
+// `s` single-quoted for a shell command line (a quote inside it too).
+std::string shell_quote(const std::string& s);
 // The built `tnr`, single-quoted for a shell command line.
 std::string quoted_tnr_path();
 

@@ -16,8 +16,9 @@ namespace {
 // cost of one transform, not of a search along the path each.
 void corridor_y_bounds(const CorridorQuery& q, const loc::TaughtPath& path, const SafetyConfig& c, float& lo,
                        float& hi) noexcept {
-  const Eigen::Isometry3d T_base_map = (q.T_map_sensor * q.base_from_sensor.inverse()).inverse();
-  const double z = (q.T_map_sensor * q.base_from_sensor.inverse()).translation().z();
+  const Eigen::Isometry3d T_map_base = q.T_map_sensor * q.base_from_sensor.inverse();
+  const Eigen::Isometry3d T_base_map = T_map_base.inverse();
+  const double z = T_map_base.translation().z();
   double y_lo = 0, y_hi = 0;
   for (double s = q.along_m; s <= q.along_m + c.front_m + c.obstacle_horizon_m + 0.25; s += 0.25) {
     const Eigen::Vector2d p = path.point_at(s, kWholePath);

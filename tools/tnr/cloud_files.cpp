@@ -3,91 +3,23 @@
 // so a truncated or lying header is refused with a reason instead of read past the end.
 #include "tnr/cloud_files.hpp"
 
-#include <Eigen/LU>
-
 #include <algorithm>
 #include <bit>
 #include <cctype>
 #include <charconv>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <exception>
-#include <fstream>
-#include <sstream>
 #include <string_view>
 
-#include "tnr/config_dir.hpp"
-#include "tnr/drivers/hdl32e_driver.hpp"
-#include "tnr/lidar_settings.hpp"
+#include "tnr/cloud_text.hpp"
 
 namespace tnr::tools {
 namespace {
 
-using Bytes = std::string;  // the whole file; std::string keeps it simple to slice as text too
-
-bool read_all(const std::string& path, Bytes& out, std::string& error) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) {
-    error = "cannot open " + path;
-    return false;
-  }
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  if (f.bad()) {
-    error = "cannot read " + path;
-    return false;
-  }
-  out = std::move(ss).str();
-  return true;
-}
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
-
-std::vector<std::string_view> split_ws(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
-    const std::size_t b = i;
-    while (i < line.size() && !std::isspace(static_cast<unsigned char>(line[i]))) ++i;
-    if (i > b) out.push_back(line.substr(b, i - b));
-  }
-  return out;
-}
-
-// A number in text: from_chars takes neither a leading '+' nor blanks, which files do have.
-bool parse_double(std::string_view s, double& v) {
-  s = trim(s);
-  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-  if (s.empty()) return false;
-  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  return ec == std::errc() && p == s.data() + s.size();
-}
-
-bool parse_size(std::string_view s, std::uint64_t& v) {
-  s = trim(s);
-  if (s.empty()) return false;
-  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  return ec == std::errc() && p == s.data() + s.size();
-}
-
-// Adds one point, or counts it invalid (non-finite or exactly the drivers' "no return").
-void add_point(CloudFile& c, double x, double y, double z) {
-  const Eigen::Vector3f p(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
-  if (!p.allFinite() || (p.x() == 0.0f && p.y() == 0.0f && p.z() == 0.0f)) {
-    ++c.dropped_invalid;
-    return;
-  }
-  c.points.push_back(p);
-}
+using namespace cloud_text;
 
 // Splits off the header: the lines up to and including `last` (a line starting with it).
 // Returns the offset of the first data byte, or npos when the header never ends.
@@ -503,62 +435,6 @@ CloudFile read_csv(const Bytes& data) {
   return c;
 }
 
-// ---- pcap://FILE#N: one scan of a capture ---------------------------------------------------------
-
-class PickScan final : public drivers::ScanSink {
- public:
-  explicit PickScan(std::uint64_t want) : want_(want) {}
-  void on_scan(fw::Scan& scan) override {
-    if (seen_++ != want_) return;
-    const auto x = scan.x(), y = scan.y(), z = scan.z();
-    cloud.points.reserve(scan.size());
-    for (std::size_t i = 0; i < scan.size(); ++i) add_point(cloud, x[i], y[i], z[i]);
-    found = true;
-  }
-  CloudFile cloud;
-  bool found = false;
-  std::uint64_t seen() const { return seen_; }
-
- private:
-  std::uint64_t want_;
-  std::uint64_t seen_ = 0;
-};
-
-CloudFile read_pcap_scan(const std::string& source, const std::string& lidar_config) {
-  CloudFile c;
-  const std::string rest = source.substr(std::string("pcap://").size());
-  const std::size_t hash = rest.rfind('#');
-  std::uint64_t want = 0;
-  if (hash == std::string::npos || !parse_size(std::string_view(rest).substr(hash + 1), want))
-    return c.error = "pcap source needs a scan index: pcap://FILE#N (N from 0)", c;
-  const std::string file = rest.substr(0, hash);
-  std::string config = lidar_config;
-  const std::string shipped_dir = find_config_dir().string();  // the commands' rule (config_dir.hpp)
-  if (config.empty()) config = shipped_dir + "/hdl32e.yaml";
-  LidarSettings settings;
-  try {
-    settings = load_lidar_settings(config, shipped_dir);
-  } catch (const std::exception& e) {  // config::ConfigError names the file and key
-    return c.error = e.what(), c;
-  }
-  settings.source.replay.speed = 0;  // as fast as possible: this is a file read, not a replay
-  drivers::OpenResult opened = drivers::open_lidar_source("pcap://" + file, settings.source);
-  if (!opened.source) return c.error = opened.error, c;
-  drivers::Hdl32eDriver driver(*opened.source, settings.decoder, settings.assembler);
-  PickScan sink(want);
-  const auto timeout = std::chrono::milliseconds(static_cast<long>(settings.silence_timeout_s * 1000.0));
-  for (;;) {
-    const drivers::DriverStep step = driver.poll(sink, timeout);
-    if (sink.found) break;
-    if (step == drivers::DriverStep::EndOfStream) break;
-    if (step == drivers::DriverStep::Error) return c.error = "pcap: " + std::string(opened.source->message()), c;
-  }
-  if (!sink.found)
-    return c.error = "pcap: scan " + std::to_string(want) + " out of range: the capture has " + std::to_string(sink.seen()) + " scans", c;
-  sink.cloud.format = "pcap-scan";
-  return std::move(sink.cloud);
-}
-
 bool ends_with(std::string_view s, std::string_view tail) {
   if (s.size() < tail.size()) return false;
   std::string low(s.substr(s.size() - tail.size()));
@@ -585,40 +461,6 @@ CloudFile read_cloud(const std::string& source, const std::string& lidar_config)
   if (!out.ok()) {
     out.points.clear();
     out.error = source + ": " + out.error;
-  }
-  return out;
-}
-
-TransformFile read_transform(const std::string& path) {
-  TransformFile t;
-  Bytes text;
-  if (!read_all(path, text, t.error)) return t;
-  std::replace(text.begin(), text.end(), ',', ' ');
-  const auto words = split_ws(text);
-  if (words.size() != 16) return t.error = path + ": expected 16 numbers (a 4x4 matrix), found " + std::to_string(words.size()), t;
-  Eigen::Matrix4d T;
-  for (int k = 0; k < 16; ++k) {
-    double v = 0;
-    if (!parse_double(words[static_cast<std::size_t>(k)], v) || !std::isfinite(v))
-      return t.error = path + ": '" + std::string(words[static_cast<std::size_t>(k)]) + "' is not a finite number", t;
-    T(k / 4, k % 4) = v;
-  }
-  if (T(3, 0) != 0 || T(3, 1) != 0 || T(3, 2) != 0 || T(3, 3) != 1)
-    return t.error = path + ": not a rigid transform: the last row is not 0 0 0 1", t;
-  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
-  const double ortho = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-  if (ortho > 1e-3) return t.error = path + ": not a rigid transform: the rotation is not orthonormal (|R'R - I| = " + std::to_string(ortho) + ")", t;
-  if (R.determinant() < 0) return t.error = path + ": not a rigid transform: the rotation is a reflection (det < 0)", t;
-  t.T = T;
-  return t;
-}
-
-std::string format_transform(const Eigen::Matrix4d& T) {
-  std::string out;
-  char buf[160];
-  for (int r = 0; r < 4; ++r) {
-    std::snprintf(buf, sizeof buf, "%.9g %.9g %.9g %.9g\n", T(r, 0), T(r, 1), T(r, 2), T(r, 3));
-    out += buf;
   }
   return out;
 }
