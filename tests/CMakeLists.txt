@@ -84,7 +84,7 @@ if(TNR_BUILD_TESTS)
   target_compile_definitions(test_teach_repeat PRIVATE TNR_BUILD_DIR="${PROJECT_BINARY_DIR}" TNR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   tnr_add_test(test_runtime unit/test_path_tracker.cpp unit/test_safety_monitor.cpp unit/test_handoffs.cpp
                unit/test_obstacle_corridor.cpp unit/test_status_server.cpp unit/test_service_notifier.cpp
-               unit/test_background_thread.cpp cli/test_status_cli.cpp)
+               unit/test_background_thread.cpp unit/test_scan_ground.cpp cli/test_status_cli.cpp)
   target_link_libraries(test_runtime PRIVATE tnr_runtime Threads::Threads)
   tnr_add_test(test_closed_loop unit/test_closed_loop.cpp cli/test_repeat_drive_cli.cpp)
   target_link_libraries(test_closed_loop PRIVATE tnr_runtime tnr_sim Threads::Threads)

@@ -81,7 +81,7 @@ TEST(StatusCli, ThePeopleReadableFormNamesTheStateAndTheNode) {
     seen = run_tnr("status --socket " + q(socket)).out;
   }
   EXPECT_NE(seen.find("teaching"), std::string::npos) << seen;
-  EXPECT_NE(seen.find("node"), std::string::npos) << seen;
+  EXPECT_NE(seen.find("nodes (last id"), std::string::npos) << seen;  // what a teach has: nodes made so far
   run_shell("while kill -0 $(cat " + q(d / "pid") + ") 2>/dev/null; do sleep 0.1; done");
   EXPECT_TRUE(std::filesystem::exists(d / "map.tnrmap"));  // the teach went on to its end
 }

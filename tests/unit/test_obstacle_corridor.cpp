@@ -1,4 +1,4 @@
-// obstacle_ahead: which classified points of a scan stop the robot. A box on the path does; the
+// ObstacleCorridor: which classified points of a scan stop the robot. A box on the path does; the
 // same box beside the corridor, a bridge deck overhead (seed 002's gap: passable), ground seen
 // in a cell that was once vertical, and traversable ground do not. The corridor follows a bend.
 // Heights are measured from the elevation map's local ground: a ramp rising ahead is no

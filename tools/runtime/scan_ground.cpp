@@ -31,11 +31,13 @@ void ScanGround::add(const Eigen::Vector3f& b) noexcept {
 std::optional<float> ScanGround::lowest_near(const Eigen::Vector3f& b, double radius_m) const noexcept {
   int cx = 0, cy = 0;
   if (!bin_of(b.x(), b.y(), cx, cy)) return std::nullopt;
-  const int n = static_cast<int>(std::floor(radius_m / kBinM));
+  // In bins; the epsilon keeps 0.3 / 0.1 = 2.9999... from losing the outer ring.
+  const double r_bins = radius_m / kBinM + 1e-6;
+  const int n = static_cast<int>(std::floor(r_bins));
   float low = std::numeric_limits<float>::infinity();
   for (int ix = std::max(cx - n, 0); ix <= std::min(cx + n, nx_ - 1); ++ix)
     for (int iy = std::max(cy - n, 0); iy <= std::min(cy + n, ny_ - 1); ++iy) {
-      if ((ix - cx) * (ix - cx) + (iy - cy) * (iy - cy) > n * n) continue;
+      if ((ix - cx) * (ix - cx) + (iy - cy) * (iy - cy) > r_bins * r_bins) continue;
       low = std::min(low, lowest_[static_cast<std::size_t>(ix) * static_cast<std::size_t>(ny_) + static_cast<std::size_t>(iy)]);
     }
   if (std::isinf(low)) return std::nullopt;

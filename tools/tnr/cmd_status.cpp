@@ -61,6 +61,13 @@ void print_human(const nlohmann::json& j) {
   for (const auto& c : j["causes"]) causes += (causes.empty() ? "" : ",") + c.get<std::string>();
   std::printf("tnr (pid %ld): %s%s%s\n", j["pid"].get<long>(), j["state"].get<std::string>().c_str(),
               causes.empty() ? "" : " (", causes.empty() ? "" : (causes + ")").c_str());
+  if (j["state"] == "teaching") {  // a teach has nodes made so far, not a node it localises against
+    std::printf("  %llu nodes (last id %u), %.1f m taught, %llu scans, scan %.1f ms (worst %.1f), up %.0f s\n",
+                j["nodes"].get<unsigned long long>(), j["node_id"].get<unsigned>(), j["distance_m"].get<double>(),
+                j["scans"].get<unsigned long long>(), j["scan_to_pose_ms"].get<double>(),
+                j["scan_to_pose_max_ms"].get<double>(), j["uptime_s"].get<double>());
+    return;
+  }
   std::printf("  node %u (id %u) of %llu, lap %u, along %.2f m, cross %+.3f m, %s (inliers %.2f, residual %.3f m)\n",
               j["node_index"].get<unsigned>(), j["node_id"].get<unsigned>(), j["nodes"].get<unsigned long long>(),
               j["lap"].get<unsigned>() + 1, j["along_track_m"].get<double>(), j["cross_track_m"].get<double>(),
