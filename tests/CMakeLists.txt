@@ -1,6 +1,7 @@
 # GoogleTest suite (unit, integration, end-to-end), Google Benchmark programs, fuzz targets.
 set(TNR_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
+option(TNR_UNITY_TESTS "Compile each test executable as one translation unit" ON)
 if(TNR_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
@@ -10,6 +11,9 @@ if(TNR_BUILD_TESTS)
   function(tnr_add_test name)
     cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "PROPERTIES")
     add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
+    # One translation unit per executable parses gtest, Eigen and nlohmann once, not once per
+    # file (docs/ci.md: the test files were a third of each build's compile time).
+    set_target_properties(${name} PROPERTIES UNITY_BUILD ${TNR_UNITY_TESTS} UNITY_BUILD_BATCH_SIZE 0)
     target_link_libraries(${name} PRIVATE tnr_test_environment tnr_test_support GTest::gtest GTest::gtest_main)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 ${arg_PROPERTIES})
   endfunction()
@@ -21,10 +25,13 @@ if(TNR_BUILD_TESTS)
   add_library(tnr_test_support STATIC support/test_support.cpp support/alloc_counter.cpp
     support/capture_builder.cpp support/synthetic_packets.cpp support/sim_pass.cpp)
   target_include_directories(tnr_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-  target_compile_definitions(tnr_test_support PUBLIC
+  # Private: the test files reach these through test_support.hpp (cli_path(), config_dir()...).
+  target_compile_definitions(tnr_test_support PRIVATE
     TNR_TEST_DATA_DIR="${TNR_TEST_DATA_DIR}"
     TNR_CONFIG_DIR="${TNR_CONFIG_DIR}"
-    TNR_CLI_PATH="$<TARGET_FILE:tnr>")
+    TNR_CLI_PATH="$<TARGET_FILE:tnr>"
+    TNR_BUILD_DIR="${PROJECT_BINARY_DIR}"
+    TNR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   target_link_libraries(tnr_test_support PUBLIC tnr_alloc_counter tnr_runtime tnr_wiring tnr::localisation tnr::drivers tnr::config tnr::firmware_iface
     nlohmann_json::nlohmann_json GTest::gtest)
   add_dependencies(tnr_test_support tnr)
@@ -72,7 +79,7 @@ if(TNR_BUILD_TESTS)
   tnr_add_test(test_cloud_files unit/test_cloud_files.cpp)
   tnr_add_test(test_elevation unit/test_elevation_map.cpp cli/test_elevation_cli.cpp)
   target_link_libraries(test_elevation PRIVATE tnr::mapping tnr_sim)
-  tnr_add_test(test_icp unit/test_icp.cpp unit/test_localises.cpp cli/test_icp_cli.cpp)
+  tnr_add_test(test_icp unit/test_icp.cpp unit/test_voxel_grid.cpp unit/test_localises.cpp cli/test_icp_cli.cpp)
   target_link_libraries(test_icp PRIVATE tnr::localisation tnr_sim)
   tnr_add_test(test_map_store unit/test_map_store.cpp cli/test_inspect_cli.cpp)
   target_link_libraries(test_map_store PRIVATE tnr::mapping)
@@ -81,7 +88,6 @@ if(TNR_BUILD_TESTS)
   tnr_add_test(test_teach_repeat unit/test_odometry_track.cpp unit/test_teach_repeat.cpp unit/test_node_prefetcher.cpp unit/test_target_builder.cpp
                cli/test_teach_repeat_cli.cpp)
   target_link_libraries(test_teach_repeat PRIVATE tnr::localisation tnr_sim)
-  target_compile_definitions(test_teach_repeat PRIVATE TNR_BUILD_DIR="${PROJECT_BINARY_DIR}" TNR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   tnr_add_test(test_runtime unit/test_path_tracker.cpp unit/test_safety_monitor.cpp unit/test_handoffs.cpp
                unit/test_obstacle_corridor.cpp unit/test_status_server.cpp unit/test_service_notifier.cpp
                unit/test_background_thread.cpp unit/test_scan_ground.cpp cli/test_status_cli.cpp)
@@ -90,7 +96,6 @@ if(TNR_BUILD_TESTS)
   target_link_libraries(test_closed_loop PRIVATE tnr_runtime tnr_sim Threads::Threads)
   tnr_add_test(test_cli cli/test_cli.cpp cli/test_sim_cli.cpp cli/test_base_cli.cpp cli/test_base_record_cli.cpp cli/test_record_cli.cpp cli/test_sim_serve_cli.cpp)
   target_link_libraries(test_cli PRIVATE tnr_sim)
-  target_compile_definitions(test_cli PRIVATE TNR_BUILD_DIR="${PROJECT_BINARY_DIR}" TNR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # The configuration lookup, the systemd units and the Debian package (docs/deploy.md).
   add_subdirectory(package)
 endif()

@@ -64,7 +64,10 @@ add_executable(tnr
   tnr/cmd_status.cpp
 )
 target_include_directories(tnr PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(tnr PRIVATE TNR_VERSION="${PROJECT_VERSION}"
+target_compile_definitions(tnr PRIVATE TNR_VERSION="${PROJECT_VERSION}")
+# An absolute path in one file's flags only: in the target's, every file would miss the compiler
+# cache from a clone in another folder (docs/ci.md).
+set_source_files_properties(tnr/cmd_demo.cpp PROPERTIES COMPILE_DEFINITIONS
   TNR_DEMO_CAPTURE="${PROJECT_SOURCE_DIR}/tests/data/kitware-veloview-monterey/monterey-first-100-packets.pcap")
 target_link_libraries(tnr PRIVATE tnr_alloc_counter tnr_runtime tnr_sim tnr_wiring tnr::drivers tnr::config tnr::mapping tnr::localisation
   CLI11::CLI11 nlohmann_json::nlohmann_json)

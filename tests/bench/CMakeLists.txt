@@ -26,6 +26,7 @@ target_compile_definitions(bench_elevation_map PRIVATE TNR_TEST_DATA_DIR="${TNR_
 
 add_executable(bench_icp bench_icp.cpp)
 target_link_libraries(bench_icp PRIVATE tnr::localisation tnr_wiring benchmark::benchmark)
+target_include_directories(bench_icp PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(bench_icp PRIVATE TNR_TEST_DATA_DIR="${TNR_TEST_DATA_DIR}" TNR_CONFIG_DIR="${TNR_CONFIG_DIR}")
 # The peer (Debian's libopen3d-dev), optional: compiled in only when found.
 find_package(Open3D QUIET)

@@ -13,6 +13,7 @@
 #include "tnr/localisation/icp.hpp"
 #include "tnr/localisation/localises.hpp"
 #include "tnr/localisation/voxel_grid.hpp"
+#include "voxel_grid_reference.hpp"
 
 #ifdef TNR_HAVE_OPEN3D
 #include <open3d/geometry/KDTreeSearchParam.h>
@@ -82,6 +83,18 @@ void BM_VoxelGrid_both(benchmark::State& state) {
   state.counters["source_points"] = static_cast<double>(pair().source.size());
 }
 BENCHMARK(BM_VoxelGrid_both)->Unit(benchmark::kMillisecond);
+
+// The peer: the same grid by sorting every point's key (tnr's until 2026-12-18), same output.
+void BM_VoxelGrid_both_SortEveryPoint(benchmark::State& state) {
+  test::SortedVoxelGrid g(200000);
+  mapping::FeatureCloud out(200000);
+  for (auto _ : state) {
+    g.downsample(pair().raw_target, 0.25, out);
+    g.downsample(pair().raw_source, 0.25, out);
+    benchmark::DoNotOptimize(out.size());
+  }
+}
+BENCHMARK(BM_VoxelGrid_both_SortEveryPoint)->Unit(benchmark::kMillisecond);
 
 loc::IcpConfig config_for(int metric) {
   loc::IcpConfig c;

@@ -19,19 +19,7 @@
 namespace tnr {
 namespace {
 
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
-
-test::CommandResult run_shell(const std::string& command_line) {
-  test::TempDir tmp;
-  const std::string cmd = command_line + " >'" + (tmp / "out").string() + "' 2>'" + (tmp / "err").string() +
-                          "' </dev/null";
-  const int status = std::system(cmd.c_str());
-  test::CommandResult r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  r.out = test::read_text(tmp / "out");
-  r.err = test::read_text(tmp / "err");
-  return r;
-}
+using test::run_shell;
 
 // Frames 0.1 s apart (log time) in candump's own format, written by the driver's writer.
 std::string log_text(int frames, double step_s = 0.1) {
@@ -63,8 +51,8 @@ TEST(TnrBaseRecord, ReRecordsACandumpLogExactly) {
   const std::size_t cut = good.find('\n', good.find('\n') + 1) + 1;  // after line 2
   const std::string input = good.substr(0, cut) + "(1700000000.000250) can0 12#01\n" + good.substr(cut);
   test::write_text(tmp / "in.log", input);
-  const auto r = test::run_tnr("base record --base " + quoted("candump://" + (tmp / "in.log").string()) +
-                               " --out " + quoted((tmp / "out.log").string()) + " --json");
+  const auto r = test::run_tnr("base record --base " + test::shell_quote("candump://" + (tmp / "in.log").string()) +
+                               " --out " + test::shell_quote((tmp / "out.log").string()) + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["frames"], 8);
@@ -82,8 +70,8 @@ TEST(TnrBaseRecord, ReRecordsACandumpLogExactly) {
 TEST(TnrBaseRecord, SecondsCountLogTimeForALog) {
   test::TempDir tmp;
   test::write_text(tmp / "in.log", log_text(20));  // 1.9 s of log
-  const auto r = test::run_tnr("base record --base " + quoted("candump://" + (tmp / "in.log").string()) +
-                               " --out " + quoted((tmp / "out.log").string()) + " --seconds 0.55 --json");
+  const auto r = test::run_tnr("base record --base " + test::shell_quote("candump://" + (tmp / "in.log").string()) +
+                               " --out " + test::shell_quote((tmp / "out.log").string()) + " --seconds 0.55 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["frames"], 6);  // t = 0.0 .. 0.5
   EXPECT_EQ(test::read_text(tmp / "out.log"), log_text(6));
@@ -93,9 +81,9 @@ TEST(TnrBaseRecord, SigintDuringAPacedReplayLeavesWholeLines) {
   test::TempDir tmp;
   test::write_text(tmp / "in.log", log_text(100));  // 9.9 s at logged pace
   const auto start = std::chrono::steady_clock::now();
-  const auto r = run_shell("timeout --preserve-status -s INT 1 " + quoted(TNR_CLI_PATH) + " base record --base " +
-                           quoted("candump://" + (tmp / "in.log").string()) + " --out " +
-                           quoted((tmp / "out.log").string()) + " --speed 1 --json");
+  const auto r = run_shell("timeout --preserve-status -s INT 1 " + test::shell_quote(tnr::test::cli_path()) + " base record --base " +
+                           test::shell_quote("candump://" + (tmp / "in.log").string()) + " --out " +
+                           test::shell_quote((tmp / "out.log").string()) + " --speed 1 --json");
   const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_LT(took, 4.0);
@@ -109,16 +97,16 @@ TEST(TnrBaseRecord, SigintDuringAPacedReplayLeavesWholeLines) {
 
 TEST(TnrBaseRecord, BadInputExitsTwo) {
   test::TempDir tmp;
-  const std::string out = " --out " + quoted((tmp / "out.log").string());
+  const std::string out = " --out " + test::shell_quote((tmp / "out.log").string());
   const std::vector<std::string> bases = {"udp://1.2.3.4:5", "can://", "candump://", "can0",
                                          "candump://" + (tmp / "missing.log").string(), "can://bad/name"};
   for (const std::string& base : bases) {
-    const auto r = test::run_tnr("base record --base " + quoted(base) + out);
+    const auto r = test::run_tnr("base record --base " + test::shell_quote(base) + out);
     EXPECT_EQ(r.exit_code, 2) << base << ": " << r.err;
     EXPECT_EQ(r.err.rfind("tnr base record: ", 0), 0u) << r.err;
     EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << "one line: " << r.err;
   }
-  EXPECT_EQ(test::run_tnr("base record --out " + quoted((tmp / "x.log").string())).exit_code, 2);  // no --base
+  EXPECT_EQ(test::run_tnr("base record --out " + test::shell_quote((tmp / "x.log").string())).exit_code, 2);  // no --base
   EXPECT_EQ(test::run_tnr("base record --base can://can0" + out + " --seconds -1").exit_code, 2);
 }
 
@@ -129,7 +117,7 @@ TEST(TnrBaseRecord, LiveWithoutAfCanSaysSoAndExitsOne) {
     GTEST_SKIP() << "this kernel has AF_CAN: the no-AF_CAN message cannot be checked here";
   }
   test::TempDir tmp;
-  const auto r = test::run_tnr("base record --base can://vcan0 --out " + quoted((tmp / "out.log").string()) +
+  const auto r = test::run_tnr("base record --base can://vcan0 --out " + test::shell_quote((tmp / "out.log").string()) +
                                " --seconds 0.2");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("this kernel has no AF_CAN"), std::string::npos) << r.err;

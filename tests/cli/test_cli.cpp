@@ -11,7 +11,7 @@ using tnr::test::TempDir;
 
 namespace {
 // Shell-quoted. Built by appending: GCC 12 warns falsely (-Wrestrict) on "lit" + std::string.
-std::string q(const std::filesystem::path& p) { return tnr::test::shell_quote(p.string()); }
+using tnr::test::q;
 int count_lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
 }  // namespace
 

@@ -35,7 +35,7 @@ TEST(ElevationRealData, KoideScanGroundNearTheSensorIsMostlyTraversable) {
   const auto cloud = tnr::tools::read_cloud(koide_pcd());
   ASSERT_TRUE(cloud.ok()) << cloud.error;
   ASSERT_EQ(cloud.points.size(), 69088u - 5032u);
-  const auto settings = tnr::tools::load_elevation_settings(std::string(TNR_CONFIG_DIR) + "/elevation.yaml");
+  const auto settings = tnr::tools::load_elevation_settings(std::string(tnr::test::config_dir()) + "/elevation.yaml");
   tnr::mapping::ElevationMap map(settings.map);
   const auto st = map.insert(cloud.points, Eigen::Isometry3d::Identity());
   map.classify();
@@ -191,7 +191,7 @@ TEST(ElevationCli, BadInputIsOneLineAndExitTwo) {
 }
 
 TEST(ElevationSettings, ShippedFileLoadsAndMatchesTheDefaults) {
-  const auto s = tnr::tools::load_elevation_settings(std::string(TNR_CONFIG_DIR) + "/elevation.yaml");
+  const auto s = tnr::tools::load_elevation_settings(std::string(tnr::test::config_dir()) + "/elevation.yaml");
   const tnr::mapping::ElevationMapConfig d;
   EXPECT_EQ(s.map.resolution_m, d.resolution_m);
   EXPECT_EQ(s.map.size_m, d.size_m);

@@ -104,8 +104,6 @@ void send_to(int fd, std::uint16_t port, const std::uint8_t* data, std::size_t n
 
 using test::run_shell;
 
-std::string quoted(const std::string& s) { return "'" + s + "'"; }
-
 TEST(TnrRecord, RecordsTheMontereyCaptureReplayedOverUdp) {
   const auto sent = read_capture(test::monterey_pcap());
   ASSERT_EQ(sent.size(), 3001u);
@@ -133,7 +131,7 @@ TEST(TnrRecord, RecordsTheMontereyCaptureReplayedOverUdp) {
   });
   const std::string uri = "udp://127.0.0.1:" + std::to_string(data_port) +
                           "?bind=127.0.0.1&position_port=" + std::to_string(position_port);
-  const auto r = test::run_tnr("record --lidar " + quoted(uri) + " --out " + quoted(out.string()) +
+  const auto r = test::run_tnr("record --lidar " + test::shell_quote(uri) + " --out " + test::shell_quote(out.string()) +
                                " --seconds 3 --json");
   sender.join();
   ASSERT_TRUE(bound) << "tnr never bound its sockets; stderr: " << r.err;
@@ -192,8 +190,8 @@ TEST(TnrRecord, FiltersAMixedCaptureToLidarTraffic) {
   const auto mixed = tmp / "mixed.pcapng";
   const auto out = tmp / "lidar.pcap";
   test::write_bytes(mixed, b.bytes());
-  const auto r = test::run_tnr("record --lidar " + quoted("pcap://" + mixed.string()) + " --out " +
-                               quoted(out.string()) + " --json");
+  const auto r = test::run_tnr("record --lidar " + test::shell_quote("pcap://" + mixed.string()) + " --out " +
+                               test::shell_quote(out.string()) + " --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["records"], kept);
@@ -207,8 +205,8 @@ TEST(TnrRecord, FiltersAMixedCaptureToLidarTraffic) {
   }
 
   // --seconds on a capture counts record time: 0.1 s of monterey holds about 181 data packets.
-  const auto r2 = test::run_tnr("record --lidar " + quoted(test::monterey_pcap().string()) + " --out " +
-                                quoted((tmp / "cut.pcap").string()) + " --seconds 0.1 --json");
+  const auto r2 = test::run_tnr("record --lidar " + test::shell_quote(test::monterey_pcap().string()) + " --out " +
+                                test::shell_quote((tmp / "cut.pcap").string()) + " --seconds 0.1 --json");
   ASSERT_EQ(r2.exit_code, 0) << r2.err;
   const auto j2 = nlohmann::json::parse(r2.out);
   EXPECT_GT(j2["data_packets"].get<int>(), 170);
@@ -228,9 +226,9 @@ TEST(TnrRecord, SigintFinishesTheFile) {
     ::close(sensor);
   });
   const auto start = std::chrono::steady_clock::now();
-  const auto r = run_shell("timeout --preserve-status -s INT 1.5 " + quoted(TNR_CLI_PATH) + " record --lidar " +
-                           quoted("udp://127.0.0.1:" + std::to_string(port) + "?position_port=0") + " --out " +
-                           quoted(out.string()) + " --json");
+  const auto r = run_shell("timeout --preserve-status -s INT 1.5 " + test::shell_quote(tnr::test::cli_path()) + " record --lidar " +
+                           test::shell_quote("udp://127.0.0.1:" + std::to_string(port) + "?position_port=0") + " --out " +
+                           test::shell_quote(out.string()) + " --json");
   const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   sender.join();
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -244,9 +242,9 @@ TEST(TnrRecord, SigintFinishesTheFile) {
 TEST(TnrRecord, SilentSensorIsReportedAndFails) {
   test::TempDir tmp;
   const auto out = tmp / "rec.pcap";
-  const auto r = test::run_tnr("record --lidar " + quoted("udp://127.0.0.1:" + std::to_string(free_port()) +
+  const auto r = test::run_tnr("record --lidar " + test::shell_quote("udp://127.0.0.1:" + std::to_string(free_port()) +
                                                           "?position_port=0") +
-                               " --out " + quoted(out.string()) + " --seconds 1.5");
+                               " --out " + test::shell_quote(out.string()) + " --seconds 1.5");
   EXPECT_EQ(r.exit_code, 1) << r.err;
   EXPECT_NE(r.err.find("sensor silent"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("no lidar datagram received"), std::string::npos) << r.err;
@@ -255,11 +253,11 @@ TEST(TnrRecord, SilentSensorIsReportedAndFails) {
 
 TEST(TnrRecord, BadInputExitsTwoWithOneLine) {
   test::TempDir tmp;
-  const std::string out = quoted((tmp / "x.pcap").string());
+  const std::string out = test::shell_quote((tmp / "x.pcap").string());
   for (const std::string& args :
        {"record --lidar udp://nonsense --out " + out, "record --lidar udp://127.0.0.1:2368?rate=9 --out " + out,
         "record --lidar pcap:///nonexistent/x.pcap --out " + out,
-        "record --lidar " + quoted(test::data_path("kitware-veloview-monterey/PROVENANCE.md").string()) +
+        "record --lidar " + test::shell_quote(test::data_path("kitware-veloview-monterey/PROVENANCE.md").string()) +
             " --out " + out,
         "record --out " + out, "record --lidar udp://127.0.0.1:2368 --out " + out + " --seconds -1"}) {
     const auto r = test::run_tnr(args);

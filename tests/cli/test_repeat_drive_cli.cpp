@@ -26,7 +26,7 @@ using tnr::test::run_tnr;
 using tnr::test::TempDir;
 using tnr::test::free_udp_port;
 
-std::string q(const std::filesystem::path& p) { return tnr::test::shell_quote(p.string()); }
+using tnr::test::q;
 
 
 class RepeatDriveCli : public ::testing::Test {

@@ -23,7 +23,7 @@ using namespace std::chrono_literals;
 
 namespace {
 
-std::string q(const std::filesystem::path& p) { return tnr::test::shell_quote(p.string()); }
+using tnr::test::q;
 
 std::vector<tnr::sim::TruthSample> read_truth(const std::filesystem::path& file) {
   std::ifstream in(file);
@@ -150,14 +150,14 @@ TEST(TnrSim, RefusesBadArguments) {
 // does. scripts/test.sh installs the package into build/peer when npm is there; without it
 // the test is skipped with that reason.
 TEST(TnrSim, TheIndependentNpmDecoderReadsTheCaptureAsTnrDoes) {
-  const std::filesystem::path modules = std::filesystem::path(TNR_BUILD_DIR) / "peer" / "node_modules";
+  const std::filesystem::path modules = std::filesystem::path(tnr::test::build_dir()) / "peer" / "node_modules";
   if (std::system("command -v node >/dev/null 2>&1") != 0 ||
       !std::filesystem::exists(modules / "@foxglove" / "velodyne-cloud"))
     GTEST_SKIP() << "node or @foxglove/velodyne-cloud not installed in " << modules
                  << " (scripts/test.sh installs it with npm when npm is available)";
   TempDir dir;
   ASSERT_EQ(run_tnr("sim --world forest --pass teach --seconds 0.5 --out " + q(dir.path())).exit_code, 0);
-  const std::string cmd = "node '" + std::string(TNR_SOURCE_DIR) + "/tests/peer/foxglove_decode.mjs' " + q(modules) +
+  const std::string cmd = "node '" + std::string(tnr::test::source_dir()) + "/tests/peer/foxglove_decode.mjs' " + q(modules) +
                           " " + q(dir / "lidar.pcap") + " 200 > " + q(dir / "npm.csv");
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   // tnr, per packet, with foxglove's conventions: the block azimuth for every laser, no range limit.

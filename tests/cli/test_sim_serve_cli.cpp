@@ -24,8 +24,7 @@ using tnr::test::free_udp_port;
 
 namespace {
 
-// Built by append: `"'" + std::string` trips a GCC 12 -Wrestrict false positive.
-std::string q(const std::filesystem::path& p) { return tnr::test::shell_quote(p.string()); }
+using tnr::test::q;
 
 std::size_t lines_in(const std::filesystem::path& file) {
   std::ifstream in(file);

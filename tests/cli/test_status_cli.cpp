@@ -19,7 +19,7 @@ using tnr::test::run_shell;
 using tnr::test::run_tnr;
 using tnr::test::TempDir;
 
-std::string q(const std::filesystem::path& p) { return tnr::test::shell_quote(p.string()); }
+using tnr::test::q;
 
 TEST(StatusCli, AReplayedRepeatIsSeenThroughItsStatesAndNodesAndItsSocketGoesWithIt) {
   TempDir dir;

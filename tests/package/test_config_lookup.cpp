@@ -95,22 +95,22 @@ TEST(ConfigLookup, TheCompiledInFoldersAreEtcTnrThenThisSourceTreesConfig) {
   const ConfigSearch s = tnr::tools::installed_config_search();
   EXPECT_EQ(s.system_dir, fs::path(TNR_SYSTEM_CONFIG_DIR));
   EXPECT_EQ(s.system_dir, fs::path("/etc/tnr"));
-  EXPECT_EQ(s.build_dir, fs::path(TNR_CONFIG_DIR));
+  EXPECT_EQ(s.build_dir, fs::path(tnr::test::config_dir()));
 }
 
 TEST(ConfigLookup, TheTestsRunWithTheSourceTreesConfig) {
   // support/test_environment.cpp: so an /etc/tnr on this machine cannot change the suite.
   const char* v = std::getenv("TNR_CONFIG_DIR");
   ASSERT_NE(v, nullptr);
-  EXPECT_EQ(fs::path(v), fs::path(TNR_CONFIG_DIR));
-  EXPECT_EQ(find_config_dir(), fs::path(TNR_CONFIG_DIR));
+  EXPECT_EQ(fs::path(v), fs::path(tnr::test::config_dir()));
+  EXPECT_EQ(find_config_dir(), fs::path(tnr::test::config_dir()));
 }
 
 TEST(ConfigLookup, TnrsCommandsReadTheFolderTheVariableNames) {
   // decode (cli_support's rule) and a pcap:// cloud of icp (cloud_files' copy of it, once) both
   // look for hdl32e.yaml in the folder named, and say so when it is not there.
   TempDir dir;
-  fs::copy_file(fs::path(TNR_CONFIG_DIR) / "icp.yaml", dir / "icp.yaml");
+  fs::copy_file(fs::path(tnr::test::config_dir()) / "icp.yaml", dir / "icp.yaml");
   const std::string env = "env TNR_CONFIG_DIR=" + shell_quote(dir.path().string()) + " ";
   const std::string pcap = tnr::test::monterey_pcap().string();
   const auto decode = tnr::test::run_shell(env + tnr::test::quoted_tnr_path() + " decode " + shell_quote(pcap) + " --out " +

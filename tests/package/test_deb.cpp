@@ -105,7 +105,7 @@ TEST_F(Package, EveryFileInEtcIsAConffileAndEveryShippedYamlIsThere) {
   // All of config/*.yaml and config/worlds/*.yaml, and the services' sources.
   std::set<std::string> expected{"/etc/tnr/tnr.env"};
   for (const char* sub : {"", "worlds"})
-    for (const auto& e : fs::directory_iterator(fs::path(TNR_CONFIG_DIR) / sub))
+    for (const auto& e : fs::directory_iterator(fs::path(tnr::test::config_dir()) / sub))
       if (e.path().extension() == ".yaml")
         expected.insert((fs::path("/etc/tnr") / sub / e.path().filename()).lexically_normal().string());
   EXPECT_EQ(in_etc, expected);

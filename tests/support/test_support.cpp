@@ -64,7 +64,11 @@ void write_text(const std::filesystem::path& file, std::string_view text) {
   if (!out) throw std::runtime_error("cannot write " + file.string());
 }
 
-std::string quoted_tnr_path() { return std::string("'") + TNR_CLI_PATH + "'"; }
+std::string cli_path() { return TNR_CLI_PATH; }
+std::string config_dir() { return TNR_CONFIG_DIR; }
+std::string build_dir() { return TNR_BUILD_DIR; }
+std::string source_dir() { return TNR_SOURCE_DIR; }
+std::string quoted_tnr_path() { return shell_quote(TNR_CLI_PATH); }
 
 CommandResult run_tnr(const std::string& args) { return run_shell(quoted_tnr_path() + " " + args); }
 

@@ -46,6 +46,14 @@ std::uint16_t free_udp_port();
 CommandResult run_shell(const std::string& command_line);
 // `s` single-quoted for a shell command line (a quote inside it too).
 std::string shell_quote(const std::string& s);
+// A path, single-quoted for a shell command line.
+inline std::string q(const std::filesystem::path& p) { return shell_quote(p.string()); }
+// Where this build's pieces are (compiled into test_support.cpp alone, so that no other test
+// file's compile flags hold an absolute path and a clone in another folder still hits ccache).
+std::string cli_path();     // the built `tnr`
+std::string config_dir();   // the source tree's config/
+std::string build_dir();    // the top build folder
+std::string source_dir();   // the top source folder
 // The built `tnr`, single-quoted for a shell command line.
 std::string quoted_tnr_path();
 

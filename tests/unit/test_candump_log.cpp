@@ -13,6 +13,7 @@
 #include "alloc_counter.hpp"
 #include "test_support.hpp"
 #include "tnr/drivers/candump_log.hpp"
+#include "can_test_frames.hpp"
 #include "tnr/firmware_iface/can_error.hpp"
 
 namespace tnr::drivers {
@@ -24,7 +25,10 @@ using candump::LogTime;
 using fw::can::Frame;
 using std::chrono::milliseconds;
 using Clock = std::chrono::steady_clock;
-constexpr std::uint32_t kEff = fw::can::kEffFlag, kRtr = fw::can::kRtrFlag, kErr = fw::can::kErrFlag;
+using test::kEff;
+using test::same;
+using test::kRtr;
+using test::kErr;
 
 Line parse_ok(std::string_view text) {
   Line l;
@@ -39,7 +43,6 @@ std::string format(const Frame& f, LogTime t, std::string_view iface, int digits
   return std::string(buf.data(), n);
 }
 
-bool same(const Frame& a, const Frame& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 TEST(CandumpParse, ProtocolsExamplePumaSpeedSet) {
   const Line l = parse_ok("(1700000000.123456) vcan0 02020482#F964F202");

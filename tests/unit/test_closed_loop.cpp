@@ -89,7 +89,7 @@ class ClosedLoop : public ::testing::Test {
     options.drive = settings.teach_repeat.drive;
     options.offset_m = offset_m;
     tweak(sc, options);
-    const fs::path world_file = fs::path(TNR_CONFIG_DIR) / "worlds" / "hallway.yaml";
+    const fs::path world_file = fs::path(tnr::test::config_dir()) / "worlds" / "hallway.yaml";
     sc.world_file = world_file.string();
     const auto world = tnr::sim::World::load(world_file, sc.seed, sc.seed * 2 + 1);
     std::string error;

@@ -323,7 +323,7 @@ class CountScans final : public tnr::drivers::ScanSink {
 TEST(CloudFiles, MontereyScanThroughPcapUri) {
   // The same decode, pumped here directly with the shipped settings: read_cloud must give scan N.
   const auto settings =
-      tnr::tools::load_lidar_settings(std::filesystem::path(TNR_CONFIG_DIR) / "hdl32e.yaml", TNR_CONFIG_DIR);
+      tnr::tools::load_lidar_settings(std::filesystem::path(tnr::test::config_dir()) / "hdl32e.yaml", tnr::test::config_dir());
   auto opened = tnr::drivers::open_lidar_source("pcap://" + tnr::test::monterey_pcap().string(), settings.source);
   ASSERT_TRUE(opened.source) << opened.error;
   tnr::drivers::Hdl32eDriver driver(*opened.source, settings.decoder, settings.assembler);

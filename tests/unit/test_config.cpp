@@ -19,7 +19,7 @@ std::string error_of(const std::function<void()>& f) {
   }
   return "no error";
 }
-std::filesystem::path shipped(const char* name) { return std::filesystem::path(TNR_CONFIG_DIR) / name; }
+std::filesystem::path shipped(const char* name) { return std::filesystem::path(tnr::test::config_dir()) / name; }
 }  // namespace
 
 TEST(ConfigFile, ReadsTypedValuesWithDefaults) {
@@ -70,7 +70,7 @@ TEST(ConfigFile, ErrorsNameTheFileTheKeyAndTheExpectation) {
 }
 
 TEST(LidarSettings, TheShippedFileLoadsWithTheDocumentedDefaults) {
-  const auto s = tnr::tools::load_lidar_settings(shipped("hdl32e.yaml"), TNR_CONFIG_DIR);
+  const auto s = tnr::tools::load_lidar_settings(shipped("hdl32e.yaml"), tnr::test::config_dir());
   EXPECT_DOUBLE_EQ(s.decoder.min_range_m, 0.4);
   EXPECT_DOUBLE_EQ(s.decoder.max_range_m, 130.0);
   EXPECT_EQ(s.decoder.firing_timing, tnr::drivers::FiringTiming::Sequential);
@@ -87,13 +87,13 @@ TEST(LidarSettings, ABadValueNamesTheFileAndKey) {
   const auto file = dir / "lidar.yaml";
   tnr::test::write_text(file, "calibration: " + shipped("hdl32e_calibration.yaml").string() +
                                   "\ndecoder:\n  firing_timing: staggered\n");
-  const std::string e = error_of([&] { tnr::tools::load_lidar_settings(file, TNR_CONFIG_DIR); });
+  const std::string e = error_of([&] { tnr::tools::load_lidar_settings(file, tnr::test::config_dir()); });
   EXPECT_EQ(e, file.string() + ": decoder.firing_timing: expected one of sequential, paired, got \"staggered\"");
   tnr::test::write_text(file, "calibration: " + shipped("hdl32e_calibration.yaml").string() +
                                   "\nassembler:\n  cut_angle: 90\n");
-  EXPECT_EQ(error_of([&] { tnr::tools::load_lidar_settings(file, TNR_CONFIG_DIR); }), file.string() + ": assembler.cut_angle: unknown key");
+  EXPECT_EQ(error_of([&] { tnr::tools::load_lidar_settings(file, tnr::test::config_dir()); }), file.string() + ": assembler.cut_angle: unknown key");
   tnr::test::write_text(file, "decoder: {min_range: 5, max_range: 2}\n");
-  EXPECT_NE(error_of([&] { tnr::tools::load_lidar_settings(file, TNR_CONFIG_DIR); }).find("must be greater than min_range"),
+  EXPECT_NE(error_of([&] { tnr::tools::load_lidar_settings(file, tnr::test::config_dir()); }).find("must be greater than min_range"),
             std::string::npos);
 }
 

@@ -5,11 +5,11 @@
 #include <cmath>
 #include <numbers>
 
+#include "test_support.hpp"
 #include "alloc_counter.hpp"
 #include "icp_sim_scan.hpp"
 #include "icp_test_data.hpp"
 #include "tnr/localisation/icp.hpp"
-#include "tnr/localisation/voxel_grid.hpp"
 
 namespace tnr {
 namespace {
@@ -239,7 +239,7 @@ FeatureCloud sim_cloud(const sim::World& world, const Eigen::Isometry3d& pose, d
 }
 
 TEST(Icp, CorridorDegeneracyIsVisibleAlongItsAxis) {
-  const auto world = sim::World::load(std::string(TNR_CONFIG_DIR) + "/worlds/hallway.yaml", 1, 1);
+  const auto world = sim::World::load(std::string(tnr::test::config_dir()) + "/worlds/hallway.yaml", 1, 1);
   const Eigen::Isometry3d a = test::sensor_pose(world, 10.0, 0.0, 0.0);
   const Eigen::Isometry3d b = test::sensor_pose(world, 10.3, 0.05, 0.02);
   const FeatureCloud target = sim_cloud(world, a, 8.0, 1), source = sim_cloud(world, b, 8.0, 2);
@@ -255,7 +255,7 @@ TEST(Icp, CorridorDegeneracyIsVisibleAlongItsAxis) {
   const double hall_ratio = r.covariance(0, 0) / r.covariance(1, 1);
   EXPECT_GT(hall_ratio, 5.0);
   // A cluttered forest is far better conditioned.
-  const auto forest = sim::World::load(std::string(TNR_CONFIG_DIR) + "/worlds/forest.yaml", 1, 1);
+  const auto forest = sim::World::load(std::string(tnr::test::config_dir()) + "/worlds/forest.yaml", 1, 1);
   const Eigen::Isometry3d fa = test::sensor_pose(forest, 10.0, 0.0, 0.0);
   const Eigen::Isometry3d fb = test::sensor_pose(forest, 10.3, 0.05, 0.02);
   IcpTarget ft(c);
@@ -273,7 +273,7 @@ TEST(Icp, CorridorDegeneracyIsVisibleAlongItsAxis) {
 // hallway (scan 103 vs 100 of a 0.8 m/s drive) must register within 5 mm of the truth, with the
 // shipped settings (config/icp.yaml: 0.25 m voxel grid) and with each metric that uses normals.
 TEST(Icp, HallwayRingPatternDoesNotPullTowardsNoMotion) {
-  const auto world = sim::World::load(std::string(TNR_CONFIG_DIR) + "/worlds/hallway.yaml", 1, 1);
+  const auto world = sim::World::load(std::string(tnr::test::config_dir()) + "/worlds/hallway.yaml", 1, 1);
   const Eigen::Isometry3d a = test::sensor_pose(world, 8.0, 0.0, 0.0);
   const Eigen::Isometry3d b = test::sensor_pose(world, 8.24, 0.0, 0.0);
   const auto cloud = [&](const Eigen::Isometry3d& pose, std::uint64_t seed) {
@@ -400,27 +400,6 @@ TEST(Icp, AlignNeverAllocates) {
     EXPECT_EQ(counter.count(), 0u) << "variant " << variant;
     EXPECT_GT(r.iterations, 0);
   }
-}
-
-TEST(VoxelGrid, OneCentroidPerVoxelAndClass) {
-  FeatureCloud in(8), out(8);
-  in.push({0.1f, 0.1f, 0.1f}, PointClass::Vertical, 0.02f);
-  in.push({0.3f, 0.3f, 0.3f}, PointClass::Vertical, 0.04f);
-  in.push({0.2f, 0.2f, 0.2f}, PointClass::Traversable);  // same voxel, other class
-  in.push({1.2f, 0.2f, 0.2f}, PointClass::Vertical);     // next voxel
-  loc::VoxelGrid grid(8);
-  test::AllocationCounter counter;
-  EXPECT_EQ(grid.downsample(in, 0.5, out), 3u);
-  EXPECT_EQ(counter.count(), 0u);
-  ASSERT_EQ(out.size(), 3u);
-  bool found = false;
-  for (std::size_t i = 0; i < out.size(); ++i)
-    if (out.classes()[i] == PointClass::Vertical && out.points()[i].x() < 0.5f) {
-      EXPECT_NEAR(out.points()[i].x(), 0.2f, 1e-6f);
-      EXPECT_NEAR(out.variances()[i], 0.03f, 1e-6f);
-      found = true;
-    }
-  EXPECT_TRUE(found);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <set>
 
+#include "test_support.hpp"
 #include "icp_sim_scan.hpp"
 #include "icp_test_data.hpp"
 #include "tnr/localisation/localises.hpp"
@@ -148,7 +149,7 @@ TEST(Localises, ASampleRepeatWouldRefuseForItsInlierRatioFails) {
 
 TEST(Localises, FailsWhereTheScanIsFarFromTheMap) {
   // z_l taken 12 m down a corridor from z_k: the map barely overlaps, the disturbed runs miss.
-  const auto world = sim::World::load(std::string(TNR_CONFIG_DIR) + "/worlds/hallway.yaml", 1, 1);
+  const auto world = sim::World::load(std::string(tnr::test::config_dir()) + "/worlds/hallway.yaml", 1, 1);
   const Eigen::Isometry3d k = test::sensor_pose(world, 5.0, 0.0, 0.0);
   const Eigen::Isometry3d l = test::sensor_pose(world, 17.0, 0.0, 0.0);
   const auto zk = test::voxelised(test::to_feature_cloud(test::cast_hdl32e_scan(world, k, 6.0, 900)), 0.2);

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 
+#include "can_test_frames.hpp"
 #include "tnr/firmware_iface/lynx.hpp"
 
 namespace can = tnr::fw::can;
@@ -12,14 +13,7 @@ using lynx::DecodeStatus;
 using lynx::Message;
 
 namespace {
-can::Frame frame(std::uint32_t can_id, std::initializer_list<std::uint8_t> bytes) {
-  can::Frame f;
-  f.can_id = can_id;
-  f.len = static_cast<std::uint8_t>(bytes.size());
-  std::size_t i = 0;
-  for (auto b : bytes) f.data[i++] = b;
-  return f;
-}
+using tnr::test::frame;
 }  // namespace
 
 TEST(Lynx, VelocityDemandKnownVector) {

@@ -30,7 +30,7 @@ class KeepAll final : public tnr::drivers::ScanSink {
 };
 
 std::vector<Frame> decode_monterey(AzimuthInterpolation interp, tnr::drivers::AssemblerCounters* counters = nullptr) {
-  auto settings = tnr::tools::load_lidar_settings(std::filesystem::path(TNR_CONFIG_DIR) / "hdl32e.yaml", TNR_CONFIG_DIR);
+  auto settings = tnr::tools::load_lidar_settings(std::filesystem::path(tnr::test::config_dir()) / "hdl32e.yaml", tnr::test::config_dir());
   settings.decoder.min_range_m = 0;  // VeloView keeps every non-zero return
   settings.decoder.azimuth_interpolation = interp;
   auto opened = tnr::drivers::open_lidar_source("pcap://" + tnr::test::monterey_pcap().string(), settings.source);

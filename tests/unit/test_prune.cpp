@@ -12,6 +12,7 @@
 #include <random>
 #include <set>
 
+#include "test_support.hpp"
 #include "prune_sim_map.hpp"
 #include "tnr/icp_settings.hpp"
 #include "tnr/localisation/prune.hpp"
@@ -301,7 +302,7 @@ TEST(NodeCloudCache, BoundedAndLoadsOnce) {
 
 // ---- on simulated dense maps (real ICP) ----
 
-IcpConfig shipped_icp() { return tools::load_icp_settings(TNR_CONFIG_DIR "/icp.yaml").icp; }
+IcpConfig shipped_icp() { return tools::load_icp_settings(tnr::test::config_dir() + "/icp.yaml").icp; }
 
 struct SimCase {
   testing::SimDenseMap map;

@@ -7,22 +7,15 @@
 #include <limits>
 #include <numbers>
 
+#include "can_test_frames.hpp"
 #include "tnr/firmware_iface/puma.hpp"
 
 namespace can = tnr::fw::can;
 namespace puma = tnr::fw::puma;
-using puma::DecodeStatus;
 using puma::Id;
 
 namespace {
-can::Frame frame(std::uint32_t can_id, std::initializer_list<std::uint8_t> bytes) {
-  can::Frame f;
-  f.can_id = can_id;
-  f.len = static_cast<std::uint8_t>(bytes.size());
-  std::size_t i = 0;
-  for (auto b : bytes) f.data[i++] = b;
-  return f;
-}
+using tnr::test::frame;
 constexpr std::uint32_t api(std::uint32_t cls, std::uint32_t index) { return 0x02020000u | cls | (index << 6); }
 }  // namespace
 
@@ -30,7 +23,7 @@ TEST(Puma, KnownVectorSpeedSet) {
   // docs/protocols.md 2.6: 02020482#F964F202 = device 2 SPD_SET 754.4 RPM.
   const can::Frame f = frame(0x80000000u | 0x02020482u, {0xF9, 0x64, 0xF2, 0x02});
   puma::Decoded d;
-  ASSERT_EQ(puma::decode(f, d), DecodeStatus::Ok);
+  ASSERT_EQ(puma::decode(f, d), puma::DecodeStatus::Ok);
   EXPECT_EQ(d.id, Id::SpeedSet);
   EXPECT_EQ(d.device, 2);
   EXPECT_DOUBLE_EQ(d.value, 0x02F264F9 / 65536.0);
@@ -120,51 +113,51 @@ TEST(Puma, PayloadLengths) {
 
 TEST(Puma, DecodeStatusesAndValues) {
   puma::Decoded d;
-  ASSERT_EQ(puma::decode(puma::encode_read_request(Id::StatusPosition, 5), d), DecodeStatus::ReadRequest);
+  ASSERT_EQ(puma::decode(puma::encode_read_request(Id::StatusPosition, 5), d), puma::DecodeStatus::ReadRequest);
   EXPECT_EQ(d.id, Id::StatusPosition);
   EXPECT_EQ(d.device, 5);
 
-  ASSERT_EQ(puma::decode(puma::encode_16_16(Id::StatusPosition, 5, -12.25), d), DecodeStatus::Ok);
+  ASSERT_EQ(puma::decode(puma::encode_16_16(Id::StatusPosition, 5, -12.25), d), puma::DecodeStatus::Ok);
   EXPECT_DOUBLE_EQ(d.value, -12.25);
 
   ASSERT_EQ(puma::decode(frame(0x80000000u | 0x020215C3u, {puma::kFaultTemperature | puma::kFaultComms}), d),
-            DecodeStatus::Ok);
+            puma::DecodeStatus::Ok);
   EXPECT_EQ(d.id, Id::StatusFault);
   EXPECT_EQ(d.device, 3);
   EXPECT_EQ(d.integer, 0x12u);
 
-  ASSERT_EQ(puma::decode(puma::encode_u8(Id::StatusControlMode, 2, 2), d), DecodeStatus::Ok);
+  ASSERT_EQ(puma::decode(puma::encode_u8(Id::StatusControlMode, 2, 2), d), puma::DecodeStatus::Ok);
   EXPECT_EQ(static_cast<puma::ControlMode>(d.integer), puma::ControlMode::Speed);
 
-  ASSERT_EQ(puma::decode(puma::encode_u16(Id::ConfigEncoderLines, 2, 1024), d), DecodeStatus::Ok);
+  ASSERT_EQ(puma::decode(puma::encode_u16(Id::ConfigEncoderLines, 2, 1024), d), puma::DecodeStatus::Ok);
   EXPECT_EQ(d.integer, 1024u);
 
-  ASSERT_EQ(puma::decode(puma::encode_8_8(Id::StatusCurrent, 2, -3.5), d), DecodeStatus::Ok);
+  ASSERT_EQ(puma::decode(puma::encode_8_8(Id::StatusCurrent, 2, -3.5), d), puma::DecodeStatus::Ok);
   EXPECT_DOUBLE_EQ(d.value, -3.5);
 }
 
 TEST(Puma, WrongLength) {
   puma::Decoded d;
-  EXPECT_EQ(puma::decode(frame(0x82020482u, {0xF9, 0x64}), d), DecodeStatus::WrongLength);  // 16.16 needs 4
+  EXPECT_EQ(puma::decode(frame(0x82020482u, {0xF9, 0x64}), d), puma::DecodeStatus::WrongLength);  // 16.16 needs 4
   EXPECT_EQ(d.id, Id::SpeedSet);
   EXPECT_EQ(d.device, 2);
-  EXPECT_EQ(puma::decode(frame(0x82021602u, {1, 0}), d), DecodeStatus::WrongLength);  // u8 needs 1
-  EXPECT_EQ(puma::decode(frame(0x82021C42u, {0}), d), DecodeStatus::WrongLength);     // u16 needs 2
-  EXPECT_EQ(puma::decode(frame(0x82021442u, {0, 0, 0, 0}), d), DecodeStatus::WrongLength);  // 8.8 needs 2
-  EXPECT_EQ(puma::decode(frame(0x82020402u, {1}), d), DecodeStatus::WrongLength);  // an enable has no data
+  EXPECT_EQ(puma::decode(frame(0x82021602u, {1, 0}), d), puma::DecodeStatus::WrongLength);  // u8 needs 1
+  EXPECT_EQ(puma::decode(frame(0x82021C42u, {0}), d), puma::DecodeStatus::WrongLength);     // u16 needs 2
+  EXPECT_EQ(puma::decode(frame(0x82021442u, {0, 0, 0, 0}), d), puma::DecodeStatus::WrongLength);  // 8.8 needs 2
+  EXPECT_EQ(puma::decode(frame(0x82020402u, {1}), d), puma::DecodeStatus::WrongLength);  // an enable has no data
 }
 
 TEST(Puma, NotPuma) {
   puma::Decoded d;
-  EXPECT_EQ(puma::decode(frame(0x00000482u, {1, 2, 3, 4}), d), DecodeStatus::NotPuma);  // standard id
+  EXPECT_EQ(puma::decode(frame(0x00000482u, {1, 2, 3, 4}), d), puma::DecodeStatus::NotPuma);  // standard id
   EXPECT_EQ(puma::decode(frame(0x80000000u | api(0x1400, 6) | 2u, {1, 2, 3, 4}), d),
-            DecodeStatus::NotPuma);  // STATUS_LIMIT: not a message this module speaks
-  EXPECT_EQ(puma::decode(frame(0x803035E5u, {0, 0, 0x80, 0x3F}), d), DecodeStatus::NotPuma);  // Lynx
-  EXPECT_EQ(puma::decode(frame(0x82020480u | 0x01000000u, {1, 2, 3, 4}), d), DecodeStatus::NotPuma);  // type 3
+            puma::DecodeStatus::NotPuma);  // STATUS_LIMIT: not a message this module speaks
+  EXPECT_EQ(puma::decode(frame(0x803035E5u, {0, 0, 0x80, 0x3F}), d), puma::DecodeStatus::NotPuma);  // Lynx
+  EXPECT_EQ(puma::decode(frame(0x82020480u | 0x01000000u, {1, 2, 3, 4}), d), puma::DecodeStatus::NotPuma);  // type 3
   can::Frame rtr = puma::encode_read_request(Id::StatusSpeed, 2);
   rtr.can_id |= can::kRtrFlag;
-  EXPECT_EQ(puma::decode(rtr, d), DecodeStatus::NotPuma);
-  EXPECT_EQ(puma::decode(frame(0x20000040u, {0, 0, 0, 0, 0, 0, 0, 0}), d), DecodeStatus::NotPuma);  // error frame
+  EXPECT_EQ(puma::decode(rtr, d), puma::DecodeStatus::NotPuma);
+  EXPECT_EQ(puma::decode(frame(0x20000040u, {0, 0, 0, 0, 0, 0, 0, 0}), d), puma::DecodeStatus::NotPuma);  // error frame
 }
 
 TEST(Puma, StartupSequenceOrderAndContent) {
@@ -182,20 +175,20 @@ TEST(Puma, StartupSequenceOrderAndContent) {
     EXPECT_EQ(seq[k].id(), puma::make_id(order[k], 3)) << k;
   }
   puma::Decoded d;
-  ASSERT_EQ(puma::decode(seq[0], d), DecodeStatus::Ok);
+  ASSERT_EQ(puma::decode(seq[0], d), puma::DecodeStatus::Ok);
   EXPECT_EQ(d.integer, 1u);  // clearing the power flag is a write of 1
-  ASSERT_EQ(puma::decode(seq[1], d), DecodeStatus::Ok);
+  ASSERT_EQ(puma::decode(seq[1], d), puma::DecodeStatus::Ok);
   EXPECT_EQ(d.integer, puma::kRefEncoder);
-  ASSERT_EQ(puma::decode(seq[2], d), DecodeStatus::Ok);
+  ASSERT_EQ(puma::decode(seq[2], d), puma::DecodeStatus::Ok);
   EXPECT_EQ(d.integer, puma::kRefQuadEncoder);
-  ASSERT_EQ(puma::decode(seq[3], d), DecodeStatus::Ok);
+  ASSERT_EQ(puma::decode(seq[3], d), puma::DecodeStatus::Ok);
   EXPECT_EQ(d.integer, 1024u);
   EXPECT_EQ(seq[4].len, 0);
   EXPECT_EQ(seq[5].len, 0);
-  ASSERT_EQ(puma::decode(seq[6], d), DecodeStatus::Ok);
+  ASSERT_EQ(puma::decode(seq[6], d), puma::DecodeStatus::Ok);
   EXPECT_DOUBLE_EQ(d.value, 0.5);
-  ASSERT_EQ(puma::decode(seq[7], d), DecodeStatus::Ok);
+  ASSERT_EQ(puma::decode(seq[7], d), puma::DecodeStatus::Ok);
   EXPECT_DOUBLE_EQ(d.value, 0.25);
-  ASSERT_EQ(puma::decode(seq[8], d), DecodeStatus::Ok);
+  ASSERT_EQ(puma::decode(seq[8], d), puma::DecodeStatus::Ok);
   EXPECT_DOUBLE_EQ(d.value, 0.0);
 }

@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "test_support.hpp"
 #include "hdl32e_sim.hpp"
 #include "robot_server.hpp"
 #include "route_sim.hpp"
@@ -52,11 +53,11 @@ double utc_now_s() {
 }
 
 sim::World hallway(std::uint64_t seed = 1) {
-  return sim::World::load(std::string(TNR_CONFIG_DIR) + "/worlds/hallway.yaml", seed, seed * 2 + 1);
+  return sim::World::load(std::string(tnr::test::config_dir()) + "/worlds/hallway.yaml", seed, seed * 2 + 1);
 }
 
 drivers::BaseDriverConfig base_config(const char* file) {
-  return tools::load_base_settings(std::string(TNR_CONFIG_DIR) + "/" + file).driver;
+  return tools::load_base_settings(std::string(tnr::test::config_dir()) + "/" + file).driver;
 }
 drivers::BaseDriverConfig a300() { return base_config("husky_a300.yaml"); }
 

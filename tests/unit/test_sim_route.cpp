@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "test_support.hpp"
 #include "route_sim.hpp"
 #include "tnr/drivers/base_driver.hpp"
 #include "world.hpp"
@@ -15,7 +16,7 @@ using namespace tnr;
 namespace {
 
 sim::World load(const char* name, std::uint64_t seed = 3) {
-  return sim::World::load(std::filesystem::path(TNR_CONFIG_DIR) / "worlds" / (std::string(name) + ".yaml"), seed, seed);
+  return sim::World::load(std::filesystem::path(tnr::test::config_dir()) / "worlds" / (std::string(name) + ".yaml"), seed, seed);
 }
 
 double cross_track(const sim::World& w, double x, double y) { return sim::cross_track(w.route(), x, y); }

@@ -10,6 +10,7 @@
 #include <numbers>
 #include <random>
 
+#include "test_support.hpp"
 #include "alloc_counter.hpp"
 #include "tnr/config/config_file.hpp"
 #include "world.hpp"
@@ -23,7 +24,7 @@ constexpr double kEps = 1e-9;
 const char* const kWorlds[] = {"hallway", "terrace", "forest", "underpass", "loop"};
 
 std::filesystem::path world_file(const std::string& name) {
-  return std::filesystem::path(TNR_CONFIG_DIR) / "worlds" / (name + ".yaml");
+  return std::filesystem::path(tnr::test::config_dir()) / "worlds" / (name + ".yaml");
 }
 
 struct Cast {

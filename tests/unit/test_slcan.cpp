@@ -11,21 +11,18 @@
 #include <string_view>
 #include <vector>
 
+#include "can_test_frames.hpp"
 #include "tnr/drivers/slcan.hpp"
 
 namespace tnr::drivers::slcan {
 namespace {
 
 using fw::can::Frame;
-constexpr std::uint32_t kEff = fw::can::kEffFlag, kRtr = fw::can::kRtrFlag, kErr = fw::can::kErrFlag;
+using test::kEff;
+using test::frame;
+using test::kRtr;
+using test::kErr;
 
-Frame frame(std::uint32_t can_id, std::vector<std::uint8_t> bytes) {
-  Frame f;
-  f.can_id = can_id;
-  f.len = static_cast<std::uint8_t>(bytes.size());
-  for (std::size_t i = 0; i < bytes.size(); ++i) f.data[i] = bytes[i];
-  return f;
-}
 
 std::string text(const Frame& f) {
   std::array<char, kMaxEncodedLength> out{};

@@ -24,6 +24,7 @@
 #include "tnr/drivers/base_driver.hpp"
 #include "tnr/drivers/can_bus.hpp"
 #include "tnr/drivers/slcan_udp_bus.hpp"
+#include "can_test_frames.hpp"
 #include "tnr/firmware_iface/base_firmware_model.hpp"
 
 namespace tnr::drivers {
@@ -32,25 +33,14 @@ namespace {
 using fw::can::Frame;
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
-constexpr std::uint32_t kEff = fw::can::kEffFlag;
+using test::kEff;
+using test::same;
+using test::utc_now_s;
+using test::frame;
 constexpr const char* kLoopback = "127.0.0.1";
 
-Frame frame(std::uint32_t can_id, std::initializer_list<std::uint8_t> bytes) {
-  Frame f;
-  f.can_id = can_id;
-  f.len = static_cast<std::uint8_t>(bytes.size());
-  std::size_t i = 0;
-  for (const std::uint8_t b : bytes) f.data[i++] = b;
-  return f;
-}
 
-bool same(const Frame& a, const Frame& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
-double utc_now_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
-}
 
 double steady_s() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
 

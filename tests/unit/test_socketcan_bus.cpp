@@ -17,6 +17,7 @@
 #include "alloc_counter.hpp"
 #include "tnr/drivers/can_bus.hpp"
 #include "tnr/drivers/socketcan_bus.hpp"
+#include "can_test_frames.hpp"
 #include "tnr/firmware_iface/can_error.hpp"
 
 namespace tnr::drivers {
@@ -25,30 +26,21 @@ namespace {
 using fw::can::Frame;
 using std::chrono::milliseconds;
 using Clock = std::chrono::steady_clock;
-constexpr std::uint32_t kEff = fw::can::kEffFlag, kRtr = fw::can::kRtrFlag, kErr = fw::can::kErrFlag;
+using test::kEff;
+using test::same;
+using test::utc_now_s;
+using test::frame;
+using test::kRtr;
+using test::kErr;
 constexpr std::uint32_t kExactEff = fw::can::kEffMask | kEff | kRtr;  // mask for one exact extended id
 constexpr std::uint32_t kExactSff = fw::can::kSffMask | kEff | kRtr;
 
-double utc_now_s() {
-  timespec ts{};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<double>(ts.tv_sec) + ts.tv_nsec * 1e-9;
-}
-
-Frame frame(std::uint32_t can_id, std::vector<std::uint8_t> bytes = {}) {
-  Frame f;
-  f.can_id = can_id;
-  f.len = static_cast<std::uint8_t>(bytes.size());
-  if (!bytes.empty()) std::memcpy(f.data.data(), bytes.data(), bytes.size());
-  return f;
-}
 
 Frame error_frame(std::uint32_t error_class) {
   Frame f = frame(kErr | error_class, {0, 0, 0, 0, 0, 0, 0, 0});
   return f;
 }
 
-bool same(const Frame& a, const Frame& b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 // Both ends of a SOCK_SEQPACKET socketpair as buses; `raw_peer` keeps a duplicate of the
 // writer's descriptor for tests that write odd records or close it behind the bus's back.

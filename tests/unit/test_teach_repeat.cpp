@@ -34,10 +34,10 @@ class TeachRepeat : public ::testing::Test {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     r = test::run_tnr("sim --world hallway --pass repeat --offset 0.4 --seconds 8 --out " + (*dir_ / "repeat").string());
     ASSERT_EQ(r.exit_code, 0) << r.err;
-    teach_ = new Pass(test::load_sim_pass(*dir_ / "teach", TNR_CONFIG_DIR));
-    repeat_ = new Pass(test::load_sim_pass(*dir_ / "repeat", TNR_CONFIG_DIR));
+    teach_ = new Pass(test::load_sim_pass(*dir_ / "teach", tnr::test::config_dir()));
+    repeat_ = new Pass(test::load_sim_pass(*dir_ / "repeat", tnr::test::config_dir()));
     settings_ = new tools::TeachRepeatSettings(
-        tools::load_teach_repeat_settings(std::filesystem::path(TNR_CONFIG_DIR) / "teach_repeat.yaml"));
+        tools::load_teach_repeat_settings(std::filesystem::path(tnr::test::config_dir()) / "teach_repeat.yaml"));
   }
   static void TearDownTestSuite() {
     delete teach_;
