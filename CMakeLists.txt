@@ -39,6 +39,7 @@ pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
 find_package(Threads REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(TBB REQUIRED)
+find_package(Ceres REQUIRED)  # the envelope GP's hyperparameters (seed 001), L-BFGS
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 pkg_check_modules(PNG REQUIRED IMPORTED_TARGET libpng)
 pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)

@@ -29,6 +29,16 @@ target_include_directories(tnr_teach_repeat PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/i
 target_link_libraries(tnr_teach_repeat PUBLIC tnr_icp tnr_elevation tnr_topomap tnr::firmware_iface
   PRIVATE Boost::headers TBB::tbb Threads::Threads)
 
+# The localisation envelope (seed 001): GP regression of the localisation quality, its
+# hyperparameters by Ceres' L-BFGS. Offline (training and prediction before a mission).
+add_library(tnr_envelope STATIC
+  src/envelope/appearance.cpp
+  src/envelope/gaussian_process.cpp
+  src/envelope/hyperparameter_fit.cpp
+)
+target_include_directories(tnr_envelope PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tnr_envelope PUBLIC tnr_features Eigen3::Eigen PRIVATE Ceres::ceres)
+
 add_library(tnr_localisation INTERFACE)
 add_library(tnr::localisation ALIAS tnr_localisation)
-target_link_libraries(tnr_localisation INTERFACE tnr_icp tnr_teach_repeat tnr::mapping tnr::firmware_iface)
+target_link_libraries(tnr_localisation INTERFACE tnr_icp tnr_teach_repeat tnr_envelope tnr::mapping tnr::firmware_iface)

@@ -8,6 +8,7 @@ TNR_PACKAGES=(
   libeigen3-dev libboost-dev libpcap-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libnanoflann-dev libtbb-dev libsqlite3-dev libpng-dev zlib1g-dev
+  libceres-dev    # L-BFGS for the envelope GP's hyperparameters (seed 001, localisation/envelope/)
   libsystemd-dev  # sd_notify: READY and the watchdog under systemd (tools/runtime/service_notifier.hpp)
   tcpdump   # an independent reader for the pcap-writer test (Wireshark's format)
   ccache    # compiler cache: a later build on the same machine reuses what an earlier one compiled

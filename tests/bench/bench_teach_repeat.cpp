@@ -26,9 +26,9 @@ struct Fixture {
   Fixture() {
     test::run_tnr("sim --world hallway --pass teach --seconds 12 --out " + (dir / "teach").string());
     test::run_tnr("sim --world hallway --pass repeat --offset 0.5 --seconds 12 --out " + (dir / "repeat").string());
-    teach = test::load_sim_pass(dir / "teach", TNR_CONFIG_DIR);
-    repeat = test::load_sim_pass(dir / "repeat", TNR_CONFIG_DIR);
-    settings = tools::load_teach_repeat_settings(std::filesystem::path(TNR_CONFIG_DIR) / "teach_repeat.yaml");
+    teach = test::load_sim_pass(dir / "teach", tnr::test::config_dir());
+    repeat = test::load_sim_pass(dir / "repeat", tnr::test::config_dir());
+    settings = tools::load_teach_repeat_settings(std::filesystem::path(tnr::test::config_dir()) / "teach_repeat.yaml");
   }
 };
 

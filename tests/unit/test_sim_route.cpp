@@ -73,6 +73,29 @@ TEST(RouteSim, ARepeatPassHoldsItsLateralOffset) {
   EXPECT_NEAR(mean, 0.5, 0.1);
 }
 
+TEST(RouteSim, ARampedOffsetStartsOnThePathAndReachesTheOffsetAtTheRampsEnd) {
+  const sim::World world = load("hallway");
+  sim::RouteSimConfig c;
+  c.offset_m = -1.0;
+  c.offset_ramp_m = 6.0;
+  const auto r = sim::simulate_route(world, c, drivers::BaseDriverConfig{}, [](const fw::can::Frame&, double) {});
+  ASSERT_TRUE(r.reached_end);
+  const auto& s0 = r.truth.front();
+  EXPECT_NEAR(cross_track(world, s0.x, s0.y), 0.0, 0.02);  // on the taught start, not 1 m off it
+  // Along the route (distance from the start, the hallway runs straight): half-way up the ramp,
+  // about half the offset; past it (and the tracker's settling), the offset itself.
+  double at_half = 0, after = 0;
+  int n_after = 0;
+  for (const auto& s : r.truth) {
+    const double along = std::hypot(s.x - s0.x, s.y - s0.y);
+    if (std::abs(along - 3.0) < 0.05) at_half = cross_track(world, s.x, s.y);
+    if (along > 10.0 && along < 18.0) after += cross_track(world, s.x, s.y), ++n_after;
+  }
+  EXPECT_NEAR(at_half, -0.5, 0.2);
+  ASSERT_GT(n_after, 100);
+  EXPECT_NEAR(after / n_after, -1.0, 0.05);
+}
+
 TEST(RouteSim, SlipMakesOdometryOverestimate) {
   const sim::World world = load("hallway");
   sim::RouteSimConfig c;

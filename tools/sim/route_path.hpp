@@ -17,19 +17,43 @@ struct Path {
   std::vector<double> s;
   double length() const { return s.back(); }
 
-  Path(const std::vector<Waypoint>& w, double offset) {
+  // `ramp_m` > 0: the offset grows linearly from 0 at the start to `offset` at `ramp_m` along
+  // the route (the route resampled every 0.25 m first, so the ramp is smooth between sparse
+  // waypoints): a pass that starts on the taught path and moves out, as a robot told to drive
+  // off it does (seed 001's passes; one that starts > 0.75 m off never acquires, by rule).
+  Path(const std::vector<Waypoint>& route, double offset, double ramp_m = 0) {
+    const std::vector<Waypoint> w = ramp_m > 0 ? resampled(route, 0.25) : route;
     const std::size_t n = w.size();
+    double along = 0;
     for (std::size_t i = 0; i < n; ++i) {
+      if (i > 0) along += std::hypot(w[i].x - w[i - 1].x, w[i].y - w[i - 1].y);
+      const double here = ramp_m > 0 ? offset * std::min(1.0, along / ramp_m) : offset;
       // The offset direction at a vertex: the mean of the adjacent segments' left normals.
       Eigen::Vector2d dir = Eigen::Vector2d::Zero();
       if (i + 1 < n) dir += Eigen::Vector2d(w[i + 1].x - w[i].x, w[i + 1].y - w[i].y).normalized();
       if (i > 0) dir += Eigen::Vector2d(w[i].x - w[i - 1].x, w[i].y - w[i - 1].y).normalized();
       dir.normalize();
       const Eigen::Vector2d left(-dir.y(), dir.x());
-      p.emplace_back(Eigen::Vector2d(w[i].x, w[i].y) + offset * left);
+      p.emplace_back(Eigen::Vector2d(w[i].x, w[i].y) + here * left);
     }
     s.push_back(0);
     for (std::size_t i = 1; i < n; ++i) s.push_back(s.back() + (p[i] - p[i - 1]).norm());
+  }
+  static std::vector<Waypoint> resampled(const std::vector<Waypoint>& w, double step_m) {
+    std::vector<Waypoint> out;
+    for (std::size_t i = 0; i + 1 < w.size(); ++i) {
+      const double len = std::hypot(w[i + 1].x - w[i].x, w[i + 1].y - w[i].y);
+      const int parts = std::max(1, static_cast<int>(std::ceil(len / step_m)));
+      for (int k = 0; k < parts; ++k) {
+        Waypoint q = w[i];
+        const double f = static_cast<double>(k) / parts;
+        q.x = w[i].x + f * (w[i + 1].x - w[i].x);
+        q.y = w[i].y + f * (w[i + 1].y - w[i].y);
+        out.push_back(q);
+      }
+    }
+    if (!w.empty()) out.push_back(w.back());
+    return out;
   }
   // The point at station `st` (clamped).
   Eigen::Vector2d at(double st) const {

@@ -64,7 +64,7 @@ Eigen::Isometry3d Trajectory::lidar_pose(double t) const noexcept { return base_
 RouteSimResult simulate_route(const World& world, const RouteSimConfig& c, const drivers::BaseDriverConfig& base,
                               const std::function<void(const fw::can::Frame&, double)>& log_frame) {
   RouteSimResult result;
-  const Path path(world.route(), c.offset_m);
+  const Path path(world.route(), c.offset_m, c.offset_ramp_m);
   result.route_length_m = path.length();
   std::mt19937_64 rng(c.seed * 0x9E3779B97F4A7C15ull + 7);
   std::normal_distribution<double> gauss(0.0, 1.0);

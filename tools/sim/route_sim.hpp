@@ -25,6 +25,7 @@ struct RouteSimConfig {
   double cruise_speed_m_s = 0.8;
   double lookahead_m = 1.0;
   double offset_m = 0;                 // lateral offset from the route, positive left (repeat passes)
+  double offset_ramp_m = 0;            // > 0: the offset reached this far along, from 0 at the start
   double speed_noise_sd = 0;           // relative, per control period (repeat passes)
   double heading_noise_sd_rad_s = 0;   // added to the commanded turn rate
   double wheel_slip = 0;               // fraction of wheel travel that does not move the base

@@ -52,7 +52,7 @@ int simulate_route_files(const SimRequest& o, nlohmann::json& meta_out, std::str
     return code;
   };
   (void)name;
-  if (o.pass == "teach" && o.offset != 0)
+  if (o.pass == "teach" && (o.offset != 0 || o.offset_ramp != 0))
     return fail(name, kExitUsage, "--offset is for repeat passes (the teach pass drives the route itself)");
   std::string world_error;
   const std::filesystem::path world_file = resolve_world(o.world, world_error);
@@ -77,6 +77,7 @@ int simulate_route_files(const SimRequest& o, nlohmann::json& meta_out, std::str
   sim::RouteSimConfig rc;
   rc.seconds = o.seconds;
   rc.offset_m = o.offset;
+  rc.offset_ramp_m = o.offset_ramp;
   rc.seed = o.seed * 2 + (repeat ? 1 : 0);
   // A repeat is never driven exactly as taught.
   rc.speed_noise_sd = o.speed_noise >= 0 ? o.speed_noise : (repeat ? 0.02 : 0.0);
@@ -124,6 +125,7 @@ int simulate_route_files(const SimRequest& o, nlohmann::json& meta_out, std::str
                          {"seed", o.seed},
                          {"pass", o.pass},
                          {"offset", o.offset},
+                         {"offset_ramp", o.offset_ramp},
                          {"lidar_extrinsic", rc.lidar_extrinsic},
                          {"start_time", route.trajectory->start_s()},
                          {"seconds", sim_seconds},
@@ -300,7 +302,7 @@ int run_serve(const SimRequest& o) {
 
 // CLI11's Range lets NaN through (every comparison with it is false): refused here.
 std::string non_finite_flag(const SimRequest& o) {
-  const std::pair<const char*, double> values[] = {{"--seconds", o.seconds}, {"--offset", o.offset},
+  const std::pair<const char*, double> values[] = {{"--seconds", o.seconds}, {"--offset", o.offset}, {"--offset-ramp", o.offset_ramp},
                                                    {"--rpm", o.rpm},         {"--slip", o.slip},
                                                    {"--speed-noise", o.speed_noise}, {"--heading-noise", o.heading_noise}};
   for (const auto& [flag, value] : values)
@@ -369,6 +371,9 @@ void add_sim_command(CLI::App& root, CommandList& commands) {
       ->capture_default_str();
   app->add_option("--offset", o->offset, "Repeat: lateral offset from the taught path, m (positive left)")
       ->check(CLI::Range(-3.0, 3.0));
+  app->add_option("--offset-ramp", o->offset_ramp,
+                  "Repeat: reach --offset this far along the route, from 0 at the start (m; 0: offset from the start)")
+      ->check(CLI::Range(0.0, 1000.0));
   app->add_option("--seed", o->seed, "Fixes the world (and the noise)")->capture_default_str();
   app->add_option("--seconds", o->seconds, "Stop after S s (default: at the route's end; --serve: at Ctrl-C)")->check(CLI::Range(0.0, 3600.0));
   app->add_option("--out", o->out, "Folder for lidar.pcap, base.candump, groundtruth.csv, meta.json")->required();
@@ -383,7 +388,7 @@ void add_sim_command(CLI::App& root, CommandList& commands) {
   add_serve_options(*app, *o);
   commands.push_back({app, [o, app] {
     o->pass_given = app->count("--pass") > 0;
-    o->offset_given = app->count("--offset") > 0;
+    o->offset_given = app->count("--offset") + app->count("--offset-ramp") > 0;
     o->noise_given = app->count("--speed-noise") + app->count("--heading-noise") > 0;
     return run_sim(*o);
   }});

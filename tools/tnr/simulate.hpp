@@ -11,6 +11,7 @@ struct SimRequest {
   std::string world;
   std::string pass = "teach";
   double offset = 0;
+  double offset_ramp = 0;  // repeat: --offset reached this far along (m), from 0 at the start
   std::uint64_t seed = 1;
   double seconds = 0;
   std::string out;
