@@ -16,6 +16,9 @@ endif()
 option(TNR_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TNR_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(TNR_BUILD_FUZZERS "Build the libFuzzer targets (needs clang)" OFF)
+# A few unity files per test executable and for the tnr tool: each file parses gtest, Eigen,
+# CLI11 and nlohmann once per batch instead of once per file (docs/ci.md).
+option(TNR_UNITY_BUILD "Compile the test executables and the tnr tool as unity files" ON)
 option(TNR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)

@@ -1,7 +1,6 @@
 # GoogleTest suite (unit, integration, end-to-end), Google Benchmark programs, fuzz targets.
 set(TNR_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
-option(TNR_UNITY_TESTS "Compile each test executable as one translation unit" ON)
 if(TNR_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
@@ -13,7 +12,7 @@ if(TNR_BUILD_TESTS)
     add_executable(${name} ${arg_UNPARSED_ARGUMENTS})
     # One translation unit per executable parses gtest, Eigen and nlohmann once, not once per
     # file (docs/ci.md: the test files were a third of each build's compile time).
-    set_target_properties(${name} PROPERTIES UNITY_BUILD ${TNR_UNITY_TESTS} UNITY_BUILD_BATCH_SIZE 0)
+    set_target_properties(${name} PROPERTIES UNITY_BUILD ${TNR_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 0)
     target_link_libraries(${name} PRIVATE tnr_test_environment tnr_test_support GTest::gtest GTest::gtest_main)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300 ${arg_PROPERTIES})
   endfunction()
@@ -79,7 +78,7 @@ if(TNR_BUILD_TESTS)
   tnr_add_test(test_cloud_files unit/test_cloud_files.cpp)
   tnr_add_test(test_elevation unit/test_elevation_map.cpp cli/test_elevation_cli.cpp)
   target_link_libraries(test_elevation PRIVATE tnr::mapping tnr_sim)
-  tnr_add_test(test_envelope unit/test_gaussian_process.cpp unit/test_appearance.cpp)
+  tnr_add_test(test_envelope unit/test_gaussian_process.cpp unit/test_appearance.cpp cli/test_envelope_cli.cpp)
   target_link_libraries(test_envelope PRIVATE tnr::localisation)
   tnr_add_test(test_icp unit/test_icp.cpp unit/test_voxel_grid.cpp unit/test_localises.cpp cli/test_icp_cli.cpp)
   target_link_libraries(test_icp PRIVATE tnr::localisation tnr_sim)

@@ -30,6 +30,9 @@ add_library(tnr_runtime STATIC
   tnr/odom_replay.cpp
   tnr/odometry_feed.cpp
   tnr/map_sources.cpp
+  tnr/repeat_records.cpp
+  tnr/envelope_rows.cpp
+  tnr/envelope_model.cpp
   runtime/path_tracker.cpp
   runtime/safety_monitor.cpp
   runtime/obstacle_corridor.cpp
@@ -62,8 +65,12 @@ add_executable(tnr
   tnr/repeat_drive.cpp
   tnr/cmd_eval.cpp
   tnr/cmd_status.cpp
+  tnr/cmd_envelope.cpp
 )
 target_include_directories(tnr PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# Four batches: both cores busy, CLI11 and nlohmann parsed 4 times instead of 19 (cmd_demo.cpp,
+# with its own definitions, compiles on its own).
+set_target_properties(tnr PROPERTIES UNITY_BUILD ${TNR_UNITY_BUILD} UNITY_BUILD_BATCH_SIZE 5)
 target_compile_definitions(tnr PRIVATE TNR_VERSION="${PROJECT_VERSION}")
 # An absolute path in one file's flags only: in the target's, every file would miss the compiler
 # cache from a clone in another folder (docs/ci.md).

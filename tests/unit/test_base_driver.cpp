@@ -55,8 +55,6 @@ class DriverTest : public ::testing::Test {
   }
 };
 
-}  // namespace
-
 TEST_F(DriverTest, ResumeNeedsFeedbackFromEveryNode) {
   BaseDriver d(config);
   EXPECT_EQ(d.status().state, BaseState::Stopped);
@@ -226,3 +224,5 @@ TEST_F(DriverTest, SteadyStateAllocatesNothing) {
   run(d, now, 2.0, 0.4, 0.2);
   EXPECT_EQ(allocations.count(), 0u);
 }
+
+}  // namespace

@@ -72,7 +72,7 @@ nlohmann::json status_json(const drivers::BaseDriver& d) {
           {"nodes", nodes}};
 }
 
-int run_status(const BaseOptions& o) {
+int run_base_status(const BaseOptions& o) {
   const char* name = "base status";
   BaseSettings settings;
   int code = 0;
@@ -214,7 +214,7 @@ void add_base_command(CLI::App& root, CommandList& commands) {
     CLI::App* app = base->add_subcommand("status", "Listen to the controllers (read-only) and print their state");
     common(app, *o);
     app->add_option("--seconds", o->seconds, "How long to listen")->check(CLI::Range(0.05, 3600.0))->capture_default_str();
-    commands.push_back({app, [o] { return run_status(*o); }});
+    commands.push_back({app, [o] { return run_base_status(*o); }});
   }
   {
     auto o = std::make_shared<BaseOptions>();

@@ -27,7 +27,7 @@ using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 constexpr const char* kName = "base record";
 constexpr std::string_view kCanScheme = "can://";
-constexpr auto kPollPeriod = 100ms;  // how soon a stop request or the end of --seconds is noticed
+constexpr auto kRecordPollPeriod = 100ms;  // how soon a stop request or the end of --seconds is noticed
 constexpr auto kFlushPeriod = 1s;    // how much a crash may lose
 
 struct BaseRecordOptions {
@@ -70,7 +70,7 @@ int run_base_record(const BaseRecordOptions& o) {
       break;
     }
     const auto now = Clock::now();
-    auto timeout = std::chrono::duration_cast<std::chrono::milliseconds>(kPollPeriod);
+    auto timeout = std::chrono::duration_cast<std::chrono::milliseconds>(kRecordPollPeriod);
     if (live && o.seconds > 0) {
       if (now - start >= limit) break;
       timeout = std::min(timeout, std::chrono::ceil<std::chrono::milliseconds>(start + limit - now));

@@ -14,6 +14,7 @@
 #include "tnr/localisation/taught_path.hpp"
 #include "tnr/map_sources.hpp"
 #include "tnr/mapping/map_store.hpp"
+#include "tnr/repeat_records.hpp"
 
 namespace tnr::tools {
 namespace {
@@ -24,68 +25,13 @@ struct EvalOptions {
   bool json = false;
 };
 
-struct Truth {
-  std::vector<std::array<double, 7>> rows;  // t x y z roll pitch yaw (the base)
-  Eigen::Isometry3d base_at(double t) const {
-    auto it = std::lower_bound(rows.begin(), rows.end(), t, [](const auto& r, double v) { return r[0] < v; });
-    if (it == rows.end()) it = rows.end() - 1;
-    if (it != rows.begin() && it->at(0) - t > t - (it - 1)->at(0)) --it;
-    const auto& r = *it;
-    return extrinsic_transform({r[1], r[2], r[3], r[4], r[5], r[6]});
-  }
-};
-
-bool read_truth(const std::string& file, Truth& out, std::string& error) {
-  std::ifstream in(file);
-  if (!in) return error = "cannot read " + file, false;
-  std::string line;
-  std::getline(in, line);
-  if (line.rfind("t,x,y,z,roll,pitch,yaw", 0) != 0) return error = file + ": not a ground-truth CSV (header t,x,y,z,roll,pitch,yaw)", false;
-  while (std::getline(in, line)) {
-    std::array<double, 7> r{};
-    if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf,%lf", &r[0], &r[1], &r[2], &r[3], &r[4], &r[5], &r[6]) != 7)
-      return error = file + ": malformed row: " + line, false;
-    out.rows.push_back(r);
-  }
-  if (out.rows.size() < 2) return error = file + ": fewer than two rows", false;
-  return true;
-}
-
-struct TrajRow {
-  double t = 0;
-  std::uint32_t node = 0;
-  bool localised = false;
-  double x, y, z, roll, pitch, yaw, cross_track, along_track;
-  std::string state;
-};
-
-bool read_traj(const std::string& file, std::vector<TrajRow>& out, std::string& error) {
-  std::ifstream in(file);
-  if (!in) return error = "cannot read " + file, false;
-  std::string line;
-  std::getline(in, line);
-  if (line.rfind("t,node,localised,x,y,z,roll,pitch,yaw,cross_track,along_track", 0) != 0)
-    return error = file + ": not a TRAJ.csv from tnr repeat", false;
-  while (std::getline(in, line)) {
-    TrajRow r;
-    int loc = 0;
-    char state[32] = {0};
-    if (std::sscanf(line.c_str(), "%lf,%u,%d,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%31[^,]", &r.t, &r.node, &loc, &r.x, &r.y, &r.z,
-                    &r.roll, &r.pitch, &r.yaw, &r.cross_track, &r.along_track, state) != 12)
-      return error = file + ": malformed row: " + line, false;
-    r.localised = loc != 0;
-    r.state = state;
-    out.push_back(r);
-  }
-  return true;
-}
-
 int run_eval(const EvalOptions& o) {
   const char* name = "eval";
   std::string error;
-  Truth truth, teach_truth;
+  GroundTruth truth, teach_truth;
   std::vector<TrajRow> traj;
-  if (!read_truth(o.truth, truth, error) || !read_truth(o.teach_truth, teach_truth, error) || !read_traj(o.traj, traj, error))
+  if (!read_ground_truth(o.truth, truth, error) || !read_ground_truth(o.teach_truth, teach_truth, error) ||
+      !read_traj(o.traj, traj, error))
     return fail(name, kExitUsage, error);
   mapping::MapReader reader;
   if (const mapping::MapStatus st = reader.open(o.map); !st) return fail(name, kExitUsage, st.error);

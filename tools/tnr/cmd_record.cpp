@@ -29,7 +29,7 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using namespace std::chrono_literals;
 constexpr const char* kName = "record";
-constexpr auto kPollPeriod = 100ms;  // how soon a stop request or the end of --seconds is noticed
+constexpr auto kCapturePollPeriod = 100ms;  // how soon a stop request or the end of --seconds is noticed
 
 struct RecordOptions {
   std::string lidar;
@@ -79,7 +79,7 @@ int run_record(const RecordOptions& o) {
       break;
     }
     const auto now = Clock::now();
-    auto timeout = std::chrono::duration_cast<std::chrono::milliseconds>(kPollPeriod);
+    auto timeout = std::chrono::duration_cast<std::chrono::milliseconds>(kCapturePollPeriod);
     if (live && o.seconds > 0) {
       if (now - start >= limit) break;
       timeout = std::min(timeout, std::chrono::ceil<std::chrono::milliseconds>(start + limit - now));

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   add_repeat_command(app, commands);
   add_eval_command(app, commands);
   add_status_command(app, commands);
+  add_envelope_command(app, commands);
 
   try {
     app.parse(argc, argv);
