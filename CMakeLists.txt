@@ -22,6 +22,10 @@ option(TNR_UNITY_BUILD "Compile the test executables and the tnr tool as unity f
 option(TNR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# __FILE__ relative to the checkout (gtest's assertions, the unity files' includes): without it
+# every test file's preprocessed text holds the clone's absolute path and a clone in another
+# folder misses the compiler cache (docs/ci.md).
+add_compile_options(-fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
 if(TNR_BUILD_FUZZERS)
   # Every library is instrumented for coverage; the fuzz targets link libFuzzer's main.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
