@@ -54,3 +54,7 @@ if(TARGET tnr_test_support)
   add_executable(bench_teach_repeat bench_teach_repeat.cpp)
   target_link_libraries(bench_teach_repeat PRIVATE tnr_test_support tnr::localisation benchmark::benchmark)
 endif()
+
+# The envelope GP: eq. (7) with its gradient, the hyperparameter search, one prediction.
+add_executable(bench_envelope bench_envelope.cpp)
+target_link_libraries(bench_envelope PRIVATE tnr::localisation benchmark::benchmark)

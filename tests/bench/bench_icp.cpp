@@ -71,8 +71,11 @@ void accuracy(benchmark::State& state, const Eigen::Isometry3d& T) {
   state.counters["err_small_gicp_deg"] = r2;
 }
 
-void BM_VoxelGrid_both(benchmark::State& state) {
-  loc::VoxelGrid g(200000);
+// Both raw scans of the pair through a grid: tnr's (hashed), and as a peer the same grid by
+// sorting every point's key (tnr's until 2026-12-18, the same output).
+template <class Grid>
+void voxelise_both(benchmark::State& state) {
+  Grid g(200000);
   mapping::FeatureCloud out(200000);
   for (auto _ : state) {
     g.downsample(pair().raw_target, 0.25, out);
@@ -82,18 +85,9 @@ void BM_VoxelGrid_both(benchmark::State& state) {
   state.counters["target_points"] = static_cast<double>(pair().target.size());
   state.counters["source_points"] = static_cast<double>(pair().source.size());
 }
+void BM_VoxelGrid_both(benchmark::State& state) { voxelise_both<loc::VoxelGrid>(state); }
+void BM_VoxelGrid_both_SortEveryPoint(benchmark::State& state) { voxelise_both<test::SortedVoxelGrid>(state); }
 BENCHMARK(BM_VoxelGrid_both)->Unit(benchmark::kMillisecond);
-
-// The peer: the same grid by sorting every point's key (tnr's until 2026-12-18), same output.
-void BM_VoxelGrid_both_SortEveryPoint(benchmark::State& state) {
-  test::SortedVoxelGrid g(200000);
-  mapping::FeatureCloud out(200000);
-  for (auto _ : state) {
-    g.downsample(pair().raw_target, 0.25, out);
-    g.downsample(pair().raw_source, 0.25, out);
-    benchmark::DoNotOptimize(out.size());
-  }
-}
 BENCHMARK(BM_VoxelGrid_both_SortEveryPoint)->Unit(benchmark::kMillisecond);
 
 loc::IcpConfig config_for(int metric) {

@@ -37,9 +37,8 @@ std::vector<EnvelopeRow> synthetic_rows(std::size_t n, unsigned seed) {
     r.quality = (std::abs(r.offset_m) < reach ? 0.95 : 0.3) + noise(rng);
     r.success = r.quality >= 0.8;
     r.position_error_m = r.success ? 0.02 : -1;
-    r.class_histogram = structured ? std::vector<double>{0, 0.5, 0, 0.4, 0, 0.1} : std::vector<double>{0, 0.9, 0.1, 0, 0, 0};
-    r.ring_sector.assign(32, 1.0 / 32);
-    r.geometry.assign(16, 0.25);
+    r.appearance = {structured ? std::vector<double>{0, 0.5, 0, 0.4, 0, 0.1} : std::vector<double>{0, 0.9, 0.1, 0, 0, 0},
+                    std::vector<double>(32, 1.0 / 32), std::vector<double>(16, 0.25)};
     rows.push_back(r);
   }
   return rows;
@@ -94,9 +93,8 @@ TEST(EnvelopeCli, ADamagedDataFileOrModelIsRefusedWithTheFileAndPlaceNamed) {
 TEST(EnvelopeCli, DataRowsFromASimulatedRepeatThatMovesOutToHalfAMetre) {
   TempDir dir;
   const auto d = dir.path();
-  ASSERT_EQ(run_tnr("sim --world hallway --pass teach --seconds 7 --out " + q(d / "teach")).exit_code, 0);
-  ASSERT_EQ(run_tnr("teach --lidar " + q(d / "teach/lidar.pcap") + " --base " + q(d / "teach/base.candump") +
-                    " --out " + q(d / "map.tnrmap")).exit_code, 0);
+  const auto taught = tnr::test::simulate_and_teach(d, "hallway", 7);
+  ASSERT_EQ(taught.exit_code, 0) << taught.err;
   ASSERT_EQ(run_tnr("sim --world hallway --pass repeat --offset 0.5 --offset-ramp 3 --seconds 7 --out " + q(d / "repeat")).exit_code, 0);
   run_tnr("repeat --map " + q(d / "map.tnrmap") + " --lidar " + q(d / "repeat/lidar.pcap") + " --base " +
           q(d / "repeat/base.candump") + " --out " + q(d / "traj.csv"));
@@ -114,7 +112,7 @@ TEST(EnvelopeCli, DataRowsFromASimulatedRepeatThatMovesOutToHalfAMetre) {
   for (const EnvelopeRow& row : rows) {
     ok += row.success;
     double share = 0;
-    for (double v : row.class_histogram) share += v;
+    for (double v : row.appearance_by(tnr::loc::envelope::Descriptor::ClassHistogram)) share += v;
     EXPECT_NEAR(share, 1.0, 1e-5);  // every node's local map has points within 30 m (6 digits in the CSV)
     EXPECT_GE(row.quality, 0.0);
     EXPECT_LE(row.quality, 1.0);

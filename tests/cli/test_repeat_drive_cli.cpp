@@ -34,10 +34,8 @@ class RepeatDriveCli : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new TempDir();
     const std::string d = dir_->path().string();
-    ASSERT_EQ(run_tnr("sim --world hallway --pass teach --seconds 8 --out " + d + "/teach").exit_code, 0);
-    ASSERT_EQ(run_tnr("teach --lidar " + d + "/teach/lidar.pcap --base " + d + "/teach/base.candump --out " + d + "/dense.tnrmap")
-                  .exit_code,
-              0);
+    const auto taught = tnr::test::simulate_and_teach(d, "hallway", 8, "dense.tnrmap");
+    ASSERT_EQ(taught.exit_code, 0) << taught.err;
   }
   static void TearDownTestSuite() { delete dir_; }
   static TempDir* dir_;

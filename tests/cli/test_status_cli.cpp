@@ -24,9 +24,8 @@ using tnr::test::q;
 TEST(StatusCli, AReplayedRepeatIsSeenThroughItsStatesAndNodesAndItsSocketGoesWithIt) {
   TempDir dir;
   const auto d = dir.path();
-  ASSERT_EQ(run_tnr("sim --world hallway --pass teach --seconds 6 --out " + q(d / "teach")).exit_code, 0);
-  ASSERT_EQ(run_tnr("teach --lidar " + q(d / "teach/lidar.pcap") + " --base " + q(d / "teach/base.candump") +
-                    " --out " + q(d / "map.tnrmap")).exit_code, 0);
+  const auto taught = tnr::test::simulate_and_teach(d, "hallway", 6);
+  ASSERT_EQ(taught.exit_code, 0) << taught.err;
   const auto socket = d / "tnr.sock";
   // The repeat in the background, at the recording's pace (~6 s).
   const auto started = run_shell("{ TNR_STATUS_SOCKET=" + q(socket) + " " + quoted_tnr_path() + " repeat --map " +

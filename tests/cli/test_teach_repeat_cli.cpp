@@ -156,9 +156,8 @@ TEST_F(TeachRepeatCli, CtrlCCommitsTheRouteSoFar) {
 TEST(TeachRepeatFar, AnOffsetFarOutsideTheToleranceIsReportedLostNeverWrong) {
   TempDir dir;
   const std::string d = dir.path().string();
-  ASSERT_EQ(run_tnr("sim --world terrace --pass teach --seconds 4 --out " + d + "/teach").exit_code, 0);
+  ASSERT_EQ(tnr::test::simulate_and_teach(dir.path(), "terrace", 4, "m.tnrmap").exit_code, 0);
   ASSERT_EQ(run_tnr("sim --world terrace --pass repeat --offset 2.5 --seconds 2 --out " + d + "/repeat").exit_code, 0);
-  ASSERT_EQ(run_tnr("teach --lidar " + d + "/teach/lidar.pcap --base " + d + "/teach/base.candump --out " + d + "/m.tnrmap").exit_code, 0);
   auto r = run_tnr("repeat --map " + d + "/m.tnrmap --lidar " + d + "/repeat/lidar.pcap --base " + d + "/repeat/base.candump --out " + d +
                    "/traj.csv --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -72,6 +72,16 @@ std::string quoted_tnr_path() { return shell_quote(TNR_CLI_PATH); }
 
 CommandResult run_tnr(const std::string& args) { return run_shell(quoted_tnr_path() + " " + args); }
 
+CommandResult simulate_and_teach(const std::filesystem::path& dir, const std::string& world, double seconds,
+                                 const std::string& map) {
+  const std::string teach = shell_quote((dir / "teach").string());
+  CommandResult r = run_tnr("sim --world " + shell_quote(world) + " --pass teach --seconds " + std::to_string(seconds) +
+                            " --out " + teach);
+  if (r.exit_code != 0) return r;
+  return run_tnr("teach --lidar " + shell_quote((dir / "teach/lidar.pcap").string()) + " --base " +
+                 shell_quote((dir / "teach/base.candump").string()) + " --out " + shell_quote((dir / map).string()));
+}
+
 CommandResult run_shell(const std::string& command_line) {
   TempDir tmp;
   const auto out_file = tmp / "stdout";

@@ -54,6 +54,10 @@ std::string cli_path();     // the built `tnr`
 std::string config_dir();   // the source tree's config/
 std::string build_dir();    // the top build folder
 std::string source_dir();   // the top source folder
+// `tnr sim --world W --pass teach --seconds S --out DIR/teach`, then `tnr teach` of it into
+// DIR/MAP: the first step's result that failed, else the teach's.
+CommandResult simulate_and_teach(const std::filesystem::path& dir, const std::string& world, double seconds,
+                                 const std::string& map = "map.tnrmap");
 // The built `tnr`, single-quoted for a shell command line.
 std::string quoted_tnr_path();
 

@@ -185,7 +185,7 @@ bool RobotServer::write_meta(bool final) {
               {"max_step_late_s", t.max_step_late_s}, {"max_lidar_lag_s", t.max_lidar_lag_s}});
   }
   std::string error;
-  if (write_file_atomically(s.files->dir() / "meta.json", m.dump(2) + "\n", error)) return true;
+  if (tools::write_file_atomically(s.files->dir() / "meta.json", m.dump(2) + "\n", error)) return true;
   if (s.error.empty()) s.error = error;
   return false;
 }

@@ -75,25 +75,4 @@ bool ServeFiles::close(std::string& error) {
   return false;
 }
 
-bool write_file_atomically(const std::filesystem::path& file, const std::string& text, std::string& error) {
-  std::filesystem::path temp = file;
-  temp += ".tmp";
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) {
-      error = "cannot write " + temp.string();
-      return false;
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, file, ec);
-  if (ec) {
-    error = "cannot rename " + temp.string() + " to " + file.string() + ": " + ec.message();
-    return false;
-  }
-  return true;
-}
-
 }  // namespace tnr::sim

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "route_sim.hpp"
+#include "tnr/atomic_file.hpp"
 #include "tnr/drivers/candump_log.hpp"
 #include "tnr/drivers/pcap_writer.hpp"
 
@@ -47,9 +48,5 @@ class ServeFiles {
   std::unique_ptr<drivers::PcapWriter> pcap_;
   bool pcap_ok_ = true;
 };
-
-// Writes `text` to `file` through a temporary beside it and a rename, so a reader sees the
-// old content or the new, never a part. False with `error` on failure.
-bool write_file_atomically(const std::filesystem::path& file, const std::string& text, std::string& error);
 
 }  // namespace tnr::sim

@@ -1,11 +1,9 @@
 #pragma once
 // The text and file helpers the cloud readers share (cloud_files.cpp, cloud_pcap_scan.cpp,
-// transform_file.cpp): the whole file read at once, blank-split words, strict numbers.
+// transform_file.cpp): the whole file read at once, one point added or counted invalid; the
+// field helpers are text_fields.hpp's.
 #include <Eigen/Core>
 
-#include <cctype>
-#include <charconv>
-#include <cstdint>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -13,6 +11,7 @@
 #include <vector>
 
 #include "tnr/cloud_files.hpp"
+#include "tnr/text_fields.hpp"
 
 namespace tnr::tools::cloud_text {
 
@@ -34,39 +33,10 @@ inline bool read_all(const std::string& path, Bytes& out, std::string& error) {
   return true;
 }
 
-inline std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
-
-inline std::vector<std::string_view> split_ws(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && std::isspace(static_cast<unsigned char>(line[i]))) ++i;
-    const std::size_t b = i;
-    while (i < line.size() && !std::isspace(static_cast<unsigned char>(line[i]))) ++i;
-    if (i > b) out.push_back(line.substr(b, i - b));
-  }
-  return out;
-}
-
-// A number in text: from_chars takes neither a leading '+' nor blanks, which files do have.
-inline bool parse_double(std::string_view s, double& v) {
-  s = trim(s);
-  if (!s.empty() && s.front() == '+') s.remove_prefix(1);
-  if (s.empty()) return false;
-  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  return ec == std::errc() && p == s.data() + s.size();
-}
-
-inline bool parse_size(std::string_view s, std::uint64_t& v) {
-  s = trim(s);
-  if (s.empty()) return false;
-  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-  return ec == std::errc() && p == s.data() + s.size();
-}
+using text::parse_double;
+using text::parse_size;
+using text::split_ws;
+using text::trim;
 
 // Adds one point, or counts it invalid (non-finite or exactly the drivers' "no return").
 inline void add_point(CloudFile& c, double x, double y, double z) {

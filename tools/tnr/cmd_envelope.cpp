@@ -7,13 +7,13 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 
 #include "tnr/cli_support.hpp"
 #include "tnr/envelope_model.hpp"
 #include "tnr/envelope_rows.hpp"
 #include "tnr/localisation/envelope/hyperparameter_fit.hpp"
 #include "tnr/localisation/taught_path.hpp"
-#include "tnr/map_sources.hpp"
 #include "tnr/mapping/map_store.hpp"
 #include "tnr/repeat_records.hpp"
 #include "tnr/teach_repeat_settings.hpp"
@@ -32,78 +32,49 @@ struct EnvelopeOptions {
   bool json = false;
 };
 
-// The node's appearance (every descriptor) and the taught path's curvature there.
-struct NodePlace {
-  std::vector<double> class_histogram, ring_sector, geometry;
-  double curvature_per_m = 0;
-};
-
-bool describe_node(mapping::MapReader& reader, const loc::TaughtPath& route, std::size_t index, NodePlace& out,
+// What a row takes from its node: the appearance by every descriptor, the taught path's
+// curvature there (over 2 m of path). The same for every scan matched against the node.
+bool describe_node(mapping::MapReader& reader, const loc::TaughtPath& route, std::size_t index, EnvelopeRow& place,
                    std::string& error) {
   const mapping::NodeInfo& info = reader.nodes()[index];
   mapping::MapNode node;
   if (const mapping::MapStatus st = reader.load_node(info.id, node); !st) return error = st.error, false;
-  out.class_histogram = env::describe(node.local_map, env::Descriptor::ClassHistogram);
-  out.ring_sector = env::describe(node.local_map, env::Descriptor::RingSector);
-  out.geometry = env::describe(node.local_map, env::Descriptor::Geometry);
+  for (const env::Descriptor d : env::kDescriptors)
+    place.appearance[static_cast<std::size_t>(d)] = env::describe(node.local_map, d);
   const Eigen::Vector2d at = info.pose.translation().head<2>();
   const std::size_t span = route.span_count() == reader.nodes().size() ? index : 0;
   const double s = route.locate_in_span(at, route.locate(at).along_track, span).along_track;
-  out.curvature_per_m = route.direction_at(s, span, 1.0).curvature_per_m;  // the curvature over 2 m of path
+  place.curvature_per_m = route.direction_at(s, span, 1.0).curvature_per_m;
   return true;
 }
 
 int run_envelope_data(const EnvelopeOptions& o) {
   const char* name = "envelope data";
   std::string error;
-  GroundTruth truth, teach_truth;
-  std::vector<TrajRow> traj;
-  if (!read_ground_truth(o.truth, truth, error) || !read_ground_truth(o.teach_truth, teach_truth, error) ||
-      !read_traj(o.traj, traj, error))
-    return fail(name, kExitUsage, error);
-  mapping::MapReader reader;
-  if (const mapping::MapStatus st = reader.open(o.map); !st) return fail(name, kExitUsage, st.error);
-  if (reader.nodes().empty()) return fail(name, kExitUsage, o.map + ": no nodes");
-  Eigen::Isometry3d base_from_sensor;
-  base_from_sensor.matrix() = reader.metadata().extrinsic;
-  // d: the true offset from the taught pass's true sensor path (as `tnr eval` measures it).
-  std::vector<Eigen::Vector2d> taught;
-  for (const auto& r : teach_truth.rows)
-    taught.push_back((extrinsic_transform({r[1], r[2], r[3], r[4], r[5], r[6]}) * base_from_sensor).translation().head<2>());
-  const loc::TaughtPath true_path(taught);
-  const loc::TaughtPath map_route(mapping::taught_route(reader), reader.metadata().taught_path_spans);
-  std::map<std::uint32_t, NodePlace> places;
+  JudgedRun run;
+  if (!open_judged_run(o.traj, o.map, o.truth, o.teach_truth, run, error)) return fail(name, kExitUsage, error);
+  const loc::TaughtPath map_route(mapping::taught_route(run.map), run.map.metadata().taught_path_spans);
+  std::map<std::uint32_t, EnvelopeRow> places;  // by node id: what its rows share
   std::vector<EnvelopeRow> rows;
   double true_along = 0;
-  for (const TrajRow& r : traj) {
-    const mapping::NodeInfo* n = reader.find(r.node);
-    if (!n) return fail(name, kExitUsage, o.traj + ": node " + std::to_string(r.node) + " is not in " + o.map);
+  for (const TrajRow& r : run.traj) {
+    const mapping::NodeInfo& n = *run.map.find(r.node);  // open_judged_run checked every row's node
     auto it = places.find(r.node);
     if (it == places.end()) {
-      NodePlace p;
-      if (!describe_node(reader, map_route, static_cast<std::size_t>(n - reader.nodes().data()), p, error))
+      EnvelopeRow p;
+      if (!describe_node(run.map, map_route, static_cast<std::size_t>(&n - run.map.nodes().data()), p, error))
         return fail(name, kExitRuntime, o.map + ": node " + std::to_string(r.node) + ": " + error);
       it = places.emplace(r.node, std::move(p)).first;
     }
-    const Eigen::Isometry3d tru = truth.base_at(r.t) * base_from_sensor;
-    const loc::TrackCoordinates track = true_path.locate_near(tru.translation().head<2>(), true_along);
-    true_along = track.along_track;
-    EnvelopeRow row;
+    EnvelopeRow row = it->second;
     row.t = r.t;
     row.node = r.node;
-    row.offset_m = track.cross_track;
-    row.curvature_per_m = it->second.curvature_per_m;
+    row.offset_m = run.true_track(r, true_along).cross_track;  // d: as `tnr eval` measures it
     row.quality = r.inlier_ratio;
     if (r.localised) {
-      // The pose relative to the node against its truth, as `tnr eval` judges it.
-      const Eigen::Isometry3d est_rel = extrinsic_transform({r.x, r.y, r.z, r.roll, r.pitch, r.yaw});
-      const Eigen::Isometry3d tru_rel = (teach_truth.base_at(n->time_s) * base_from_sensor).inverse() * tru;
-      row.position_error_m = (est_rel.translation() - tru_rel.translation()).head<2>().norm();
+      row.position_error_m = run.relative_error(r, n).position_m;
       row.success = row.position_error_m <= o.max_error;
     }
-    row.class_histogram = it->second.class_histogram;
-    row.ring_sector = it->second.ring_sector;
-    row.geometry = it->second.geometry;
     rows.push_back(std::move(row));
   }
   if (rows.empty()) return fail(name, kExitUsage, o.traj + ": no scans");

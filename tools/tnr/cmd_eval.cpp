@@ -28,24 +28,11 @@ struct EvalOptions {
 int run_eval(const EvalOptions& o) {
   const char* name = "eval";
   std::string error;
-  GroundTruth truth, teach_truth;
-  std::vector<TrajRow> traj;
-  if (!read_ground_truth(o.truth, truth, error) || !read_ground_truth(o.teach_truth, teach_truth, error) ||
-      !read_traj(o.traj, traj, error))
-    return fail(name, kExitUsage, error);
-  mapping::MapReader reader;
-  if (const mapping::MapStatus st = reader.open(o.map); !st) return fail(name, kExitUsage, st.error);
-  if (reader.nodes().empty()) return fail(name, kExitUsage, o.map + ": no nodes");
-  Eigen::Isometry3d base_from_sensor;
-  base_from_sensor.matrix() = reader.metadata().extrinsic;
-  const mapping::NodeInfo& n0 = reader.nodes().front();
-  const Eigen::Isometry3d T_world_map = teach_truth.base_at(n0.time_s) * base_from_sensor * n0.pose.inverse();
-
-  // The taught path, true: the teach pass's sensor positions.
-  std::vector<Eigen::Vector2d> taught;
-  for (const auto& r : teach_truth.rows)
-    taught.push_back((extrinsic_transform({r[1], r[2], r[3], r[4], r[5], r[6]}) * base_from_sensor).translation().head<2>());
-  const loc::TaughtPath path(taught);
+  JudgedRun run;
+  if (!open_judged_run(o.traj, o.map, o.truth, o.teach_truth, run, error)) return fail(name, kExitUsage, error);
+  const mapping::NodeInfo& n0 = run.map.nodes().front();
+  const Eigen::Isometry3d T_world_map = run.teach_truth.base_at(n0.time_s) * run.base_from_sensor * n0.pose.inverse();
+  const std::vector<TrajRow>& traj = run.traj;
 
   std::ofstream rows;
   if (!o.rows.empty()) {
@@ -60,11 +47,7 @@ int run_eval(const EvalOptions& o) {
   double true_along = 0;
   for (const TrajRow& r : traj) {
     if (r.state == "lost") ++lost;
-    const Eigen::Isometry3d tru = truth.base_at(r.t) * base_from_sensor;
-    // The true track, followed along the route row by row (time order) as repeat follows it: a
-    // route back past its start is nearest to the wrong end there.
-    const loc::TrackCoordinates true_track = path.locate_near(tru.translation().head<2>(), true_along);
-    true_along = true_track.along_track;
+    const loc::TrackCoordinates true_track = run.true_track(r, true_along);
     if (!r.localised) {
       if (rows.is_open()) {
         std::snprintf(line, sizeof line, "%.6f,%u,0,,,,%.5f,%.4f,\n", r.t, r.node, true_track.cross_track,
@@ -73,20 +56,13 @@ int run_eval(const EvalOptions& o) {
       }
       continue;
     }
-    const mapping::NodeInfo* n = reader.find(r.node);
-    if (!n) return fail(name, kExitUsage, o.traj + ": node " + std::to_string(r.node) + " is not in " + o.map);
-    // What repeat estimates is the pose relative to the node; its truth is the repeat pose in the
-    // frame of the node's true teach pose. (The map frame itself drifts along the route with
-    // teach's odometry, as every teach-and-repeat map does: that is reported separately.)
-    const Eigen::Isometry3d est_rel = extrinsic_transform({r.x, r.y, r.z, r.roll, r.pitch, r.yaw});
-    const Eigen::Isometry3d tru_rel = (teach_truth.base_at(n->time_s) * base_from_sensor).inverse() * tru;
-    const double e_pos = (est_rel.translation() - tru_rel.translation()).head<2>().norm();
-    const Eigen::Matrix3d dR = tru_rel.linear().transpose() * est_rel.linear();
-    const Eigen::Isometry3d est = T_world_map * n->pose * est_rel;
-    const double e_map = (est.translation() - tru.translation()).head<2>().norm();
+    const mapping::NodeInfo& n = *run.map.find(r.node);  // open_judged_run checked every row's node
+    const auto [e_pos, e_yaw] = run.relative_error(r, n);
+    // The map-frame error includes teach's drift: reported apart from the node-relative one.
+    const Eigen::Isometry3d est = T_world_map * n.pose * r.T_node_sensor();
+    const double e_map = (est.translation() - run.true_sensor_at(r.t).translation()).head<2>().norm();
     map_sum += e_map;
     map_max = std::max(map_max, e_map);
-    const double e_yaw = std::abs(std::atan2(dR(1, 0), dR(0, 0)));
     const double true_ct = true_track.cross_track;
     const double e_ct = std::abs(r.cross_track - true_ct);
     ++localised;

@@ -53,7 +53,7 @@ int simulate_route_files(const SimRequest& o, nlohmann::json& meta_out, std::str
   };
   (void)name;
   if (o.pass == "teach" && (o.offset != 0 || o.offset_ramp != 0))
-    return fail(name, kExitUsage, "--offset is for repeat passes (the teach pass drives the route itself)");
+    return fail(name, kExitUsage, "--offset and --offset-ramp are for repeat passes (the teach pass drives the route itself)");
   std::string world_error;
   const std::filesystem::path world_file = resolve_world(o.world, world_error);
   if (world_file.empty()) return fail(name, kExitUsage, world_error);

@@ -5,6 +5,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "tnr/atomic_file.hpp"
+
 namespace tnr::tools {
 
 bool save_envelope_model(const std::filesystem::path& file, const EnvelopeModel& m, std::string& error) {
@@ -24,17 +26,7 @@ bool save_envelope_model(const std::filesystem::path& file, const EnvelopeModel&
                             {"n", m.data.X.rows()},
                             {"X", rows},
                             {"y", std::vector<double>(m.data.y.data(), m.data.y.data() + m.data.y.size())}};
-  const std::filesystem::path tmp = file.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) return error = "cannot write " + tmp.string(), false;
-    out << j.dump(1) << '\n';
-    if (!out.flush()) return error = "cannot write " + tmp.string(), false;
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, file, ec);
-  if (ec) return error = "cannot move " + tmp.string() + " to " + file.string() + ": " + ec.message(), false;
-  return true;
+  return write_file_atomically(file, j.dump(1) + "\n", error);
 }
 
 bool load_envelope_model(const std::filesystem::path& file, EnvelopeModel& m, std::string& error) {

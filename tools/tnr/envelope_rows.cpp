@@ -2,25 +2,22 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
-#include <sstream>
+
+#include "tnr/atomic_file.hpp"
+#include "tnr/text_fields.hpp"
 
 namespace tnr::tools {
 namespace {
 
 using loc::envelope::Descriptor;
-constexpr Descriptor kAll[] = {Descriptor::ClassHistogram, Descriptor::RingSector, Descriptor::Geometry};
+using loc::envelope::kDescriptors;
 constexpr const char* kFixed = "t,node,offset_m,curvature_per_m,quality,success,position_error_m";
 constexpr std::size_t kFixedColumns = 7;
 
-std::vector<double>& member(EnvelopeRow& r, Descriptor d) {
-  return d == Descriptor::ClassHistogram ? r.class_histogram : d == Descriptor::RingSector ? r.ring_sector : r.geometry;
-}
-
 std::string header() {
   std::string h = kFixed;
-  for (const Descriptor d : kAll)
+  for (const Descriptor d : kDescriptors)
     for (std::size_t i = 0; i < loc::envelope::descriptor_size(d); ++i)
       h.append(1, ',').append(loc::envelope::to_string(d)).append(1, '_').append(std::to_string(i));  // not "," + ...: GCC 12's -Wrestrict false positive
   return h;
@@ -28,34 +25,21 @@ std::string header() {
 
 }  // namespace
 
-const std::vector<double>& EnvelopeRow::appearance(Descriptor d) const noexcept {
-  return d == Descriptor::ClassHistogram ? class_histogram : d == Descriptor::RingSector ? ring_sector : geometry;
-}
-
 bool write_envelope_rows(const std::string& file, const std::vector<EnvelopeRow>& rows, std::string& error) {
-  const std::string tmp = file + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) return error = "cannot write " + tmp, false;
-    out << header() << '\n';
-    char buf[64];
-    for (const EnvelopeRow& r : rows) {
-      std::snprintf(buf, sizeof buf, "%.6f,%u,", r.t, r.node);
-      out << buf;
-      std::snprintf(buf, sizeof buf, "%.5f,%.6f,%.5f,%d,%.5f", r.offset_m, r.curvature_per_m, r.quality, r.success ? 1 : 0,
-                    r.position_error_m);
-      out << buf;
-      for (const Descriptor d : kAll)
-        for (const double v : r.appearance(d)) {
-          std::snprintf(buf, sizeof buf, ",%.6g", v);
-          out << buf;
-        }
-      out << '\n';
-    }
-    if (!out.flush()) return error = "cannot write " + tmp, false;
+  std::string text = header() + "\n";
+  char buf[64];
+  for (const EnvelopeRow& r : rows) {
+    std::snprintf(buf, sizeof buf, "%.6f,%u,%.5f,%.6f,%.5f,%d,%.5f", r.t, r.node, r.offset_m, r.curvature_per_m, r.quality,
+                  r.success ? 1 : 0, r.position_error_m);
+    text += buf;
+    for (const Descriptor d : kDescriptors)
+      for (const double v : r.appearance_by(d)) {
+        std::snprintf(buf, sizeof buf, ",%.6g", v);
+        text += buf;
+      }
+    text += '\n';
   }
-  if (std::rename(tmp.c_str(), file.c_str()) != 0) return error = "cannot move " + tmp + " to " + file, false;
-  return true;
+  return write_file_atomically(file, text, error);
 }
 
 bool read_envelope_rows(const std::string& file, std::vector<EnvelopeRow>& rows, std::string& error) {
@@ -64,19 +48,15 @@ bool read_envelope_rows(const std::string& file, std::vector<EnvelopeRow>& rows,
   std::string line;
   std::getline(in, line);
   if (line != header()) return error = file + ": not an envelope DATA.csv (its header differs from `tnr envelope data`'s)", false;
+  const std::size_t before = rows.size();
   std::size_t expected = kFixedColumns;
-  for (const Descriptor d : kAll) expected += loc::envelope::descriptor_size(d);
-  std::size_t row_number = 1;
-  while (std::getline(in, line)) {
-    ++row_number;
+  for (const Descriptor d : kDescriptors) expected += loc::envelope::descriptor_size(d);
+  for (std::size_t row_number = 2; std::getline(in, line); ++row_number) {
     std::vector<double> v;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) {
-      char* end = nullptr;
-      const double x = std::strtod(cell.c_str(), &end);
-      if (cell.empty() || end != cell.c_str() + cell.size() || !std::isfinite(x))
-        return error = file + ":" + std::to_string(row_number) + ": not a finite number: \"" + cell + "\"", false;
+    for (const std::string_view cell : text::split(line, ',')) {
+      double x = 0;
+      if (!text::parse_double(cell, x) || !std::isfinite(x))
+        return error = file + ":" + std::to_string(row_number) + ": not a finite number: \"" + std::string(cell) + "\"", false;
       v.push_back(x);
     }
     if (v.size() != expected)
@@ -87,14 +67,14 @@ bool read_envelope_rows(const std::string& file, std::vector<EnvelopeRow>& rows,
     r.node = static_cast<std::uint32_t>(v[1]);
     r.offset_m = v[2], r.curvature_per_m = v[3], r.quality = v[4], r.success = v[5] != 0, r.position_error_m = v[6];
     std::size_t k = kFixedColumns;
-    for (const Descriptor d : kAll) {
+    for (const Descriptor d : kDescriptors) {
       const std::size_t n = loc::envelope::descriptor_size(d);
-      member(r, d).assign(v.begin() + static_cast<std::ptrdiff_t>(k), v.begin() + static_cast<std::ptrdiff_t>(k + n));
+      r.appearance[static_cast<std::size_t>(d)].assign(v.begin() + static_cast<std::ptrdiff_t>(k), v.begin() + static_cast<std::ptrdiff_t>(k + n));
       k += n;
     }
     rows.push_back(std::move(r));
   }
-  if (rows.empty()) return error = file + ": no rows", false;
+  if (rows.size() == before) return error = file + ": no rows", false;
   return true;
 }
 
@@ -105,7 +85,7 @@ loc::envelope::TrainingSet training_set(const std::vector<EnvelopeRow>& rows, De
   s.y.resize(static_cast<Eigen::Index>(rows.size()));
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const auto row = static_cast<Eigen::Index>(i);
-    const std::vector<double>& a = rows[i].appearance(d);
+    const std::vector<double>& a = rows[i].appearance_by(d);
     for (std::size_t k = 0; k < na; ++k) s.X(row, static_cast<Eigen::Index>(k)) = a[k];
     s.X(row, static_cast<Eigen::Index>(na)) = rows[i].offset_m;       // d
     s.X(row, static_cast<Eigen::Index>(na + 1)) = rows[i].curvature_per_m;  // c

@@ -4,6 +4,7 @@
 // signed cross-track offset d, the taught path's curvature c at the node, the quality y (the
 // ICP's inlier ratio: what repeat's acceptance test judges) and whether the scan localised
 // with its pose right (simulator truth). DATA.csv is this table.
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -21,9 +22,12 @@ struct EnvelopeRow {
   double quality = 0;           // y: the inlier ratio (0 when no ICP ran)
   bool success = false;         // localised (acceptance test passed) and within max error of the truth
   double position_error_m = -1; // against the truth, relative to the node (-1: not localised)
-  std::vector<double> class_histogram, ring_sector, geometry;
+  // The node's appearance by every candidate descriptor, indexed by loc::envelope::Descriptor.
+  std::array<std::vector<double>, loc::envelope::kDescriptorCount> appearance;
 
-  const std::vector<double>& appearance(loc::envelope::Descriptor d) const noexcept;
+  const std::vector<double>& appearance_by(loc::envelope::Descriptor d) const noexcept {
+    return appearance[static_cast<std::size_t>(d)];
+  }
 };
 
 bool write_envelope_rows(const std::string& file, const std::vector<EnvelopeRow>& rows, std::string& error);

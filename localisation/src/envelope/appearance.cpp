@@ -97,7 +97,7 @@ std::string_view to_string(Descriptor d) noexcept {
 }
 
 std::optional<Descriptor> descriptor_from_string(std::string_view s) noexcept {
-  for (const Descriptor d : {Descriptor::ClassHistogram, Descriptor::RingSector, Descriptor::Geometry})
+  for (const Descriptor d : kDescriptors)
     if (s == to_string(d)) return d;
   return std::nullopt;
 }

@@ -10,9 +10,10 @@ std::span<const double> column(const Eigen::MatrixXd& Xt, Eigen::Index i) {
   return {Xt.col(i).data(), static_cast<std::size_t>(Xt.rows())};
 }
 
-// log |K| from the Cholesky factor: 2 sum log L_ii.
-double log_determinant(const Eigen::LLT<Eigen::MatrixXd>& llt) {
-  return 2.0 * llt.matrixLLT().diagonal().array().log().sum();
+// Equation (7), from the Cholesky factor of K (log |K| = 2 sum log L_ii) and alpha = K^-1 y.
+double equation7(const Eigen::LLT<Eigen::MatrixXd>& llt, const Eigen::VectorXd& y, const Eigen::VectorXd& alpha) {
+  const double log_det = 2.0 * llt.matrixLLT().diagonal().array().log().sum();
+  return -0.5 * y.dot(alpha) - 0.5 * log_det - 0.5 * static_cast<double>(y.size()) * std::log(2.0 * std::numbers::pi);
 }
 
 }  // namespace
@@ -36,8 +37,7 @@ std::optional<LogLikelihood> log_marginal_likelihood(const TrainingSet& data, co
   if (llt.info() != Eigen::Success) return std::nullopt;
   const Eigen::VectorXd alpha = llt.solve(data.y);
   LogLikelihood out;
-  // Equation (7).
-  out.value = -0.5 * data.y.dot(alpha) - 0.5 * log_determinant(llt) - 0.5 * static_cast<double>(n) * std::log(2.0 * std::numbers::pi);
+  out.value = equation7(llt, data.y, alpha);
   if (!std::isfinite(out.value)) return std::nullopt;
   if (!with_gradient) return out;
   // d(7)/dtheta_j = 1/2 tr((alpha alpha^T - K^-1) dK/dtheta_j) (Rasmussen & Williams, eq. 5.9).
@@ -62,8 +62,7 @@ std::optional<GaussianProcess> GaussianProcess::fit(TrainingSet data, const Thet
   gp.llt_.compute(covariance_matrix(data.X, theta));
   if (gp.llt_.info() != Eigen::Success) return std::nullopt;
   gp.alpha_ = gp.llt_.solve(data.y);
-  const double n = static_cast<double>(data.X.rows());
-  gp.log_likelihood_ = -0.5 * data.y.dot(gp.alpha_) - 0.5 * log_determinant(gp.llt_) - 0.5 * n * std::log(2.0 * std::numbers::pi);
+  gp.log_likelihood_ = equation7(gp.llt_, data.y, gp.alpha_);
   gp.theta_ = theta;
   gp.Xt_ = data.X.transpose();
   gp.data_ = std::move(data);

@@ -72,8 +72,10 @@ std::optional<FitResult> fit_hyperparameters(const TrainingSet& data, const FitO
   const Theta first = initial_theta(data);
   FitResult best;
   best.log_likelihood = -std::numeric_limits<double>::infinity();
-  // Start k scales the length scales by 3^(+-k/2) and the noise by 3^-k: the search must not
-  // only find the optimum next to the data's own scales.
+  // The starts: the data's own scales, then all length scales 3x longer with a third of the
+  // noise, 3x shorter, and a mix (l_a, l_c longer, l_d shorter, more noise); past four, the same
+  // again with l_a and l_c spread a further factor 2 per round. Eq. (7) has local optima (a
+  // long-scale, noisy one and a short-scale, exact one), and one start finds only its own.
   static constexpr double kSpread[][4] = {{1, 1, 1, 1}, {3, 3, 3, 0.3}, {1.0 / 3, 1.0 / 3, 1.0 / 3, 1}, {3, 1.0 / 3, 3, 3}};
   ceres::GradientProblem problem(new NegativeLogLikelihood(data, best.evaluations));
   for (std::size_t s = 0; s < std::max<std::size_t>(1, options.restarts); ++s) {

@@ -16,6 +16,9 @@ enum class Descriptor {
   RingSector,      // the share of points in 4 range rings x 8 azimuth sectors: 32
   Geometry,        // per range ring: its share of points, linearity, planarity, scattering: 16
 };
+inline constexpr std::size_t kDescriptorCount = 3;
+inline constexpr Descriptor kDescriptors[kDescriptorCount] = {Descriptor::ClassHistogram, Descriptor::RingSector,
+                                                              Descriptor::Geometry};
 
 std::string_view to_string(Descriptor d) noexcept;
 std::optional<Descriptor> descriptor_from_string(std::string_view s) noexcept;
