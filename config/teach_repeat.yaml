@@ -4,6 +4,7 @@
 # teach, repeat and prune always use the same three files.
 icp: icp.yaml              # relative to this file
 elevation: elevation.yaml  # relative to this file
+envelope_model: envelope_model.json  # relative to this file: `tnr envelope predict`'s default model
 local_map:                 # how a scan becomes the classified cloud ICP matches (and a node keeps)
   classify: true           # tag points with the elevation map's classes (class-aware ICP, seed 002 eq. 4)
   max_range: 60.0          # points farther are dropped
@@ -45,7 +46,7 @@ drive:                     # `tnr repeat --drive`: the robot drives the taught r
   safety:                  # each rule stops the robot at once; resume only by rule
     lidar_silent_s: 0.2    # no lidar packet this long
     resume_after_s: 1.0    # every cause gone this long: drive on
-    off_path: 0.0          # m from the taught path; 0: the map's prune y semi-axis (0.75 m shipped)
+    off_path: 0.0          # m from the taught path; 0: the map's envelope corridors, else its prune y semi-axis (0.75 m)
     obstacle_margin: 0.5   # m beyond the braking distance, from the front bumper
     corridor_half_width: 0.34  # m: half the Husky's 0.67 m (its swept body), plus 5 mm
     obstacle_min_points: 8 # fewer points in the corridor: the range-noise tail of a surface beside it
@@ -55,3 +56,9 @@ drive:                     # `tnr repeat --drive`: the robot drives the taught r
     obstacle_min_height: 0.15  # m above the point's local ground (up to the robot's height)
     ground_radius: 0.3     # m: a point's ground is the scan's lowest return this near it ...
     max_ground_slope_deg: 15.0  # ... never higher above the robot's plane than this slope rises
+envelope:                  # seed 001 (docs/envelope.md): predicted corridors, and repeat inside them
+  level: 0.9               # a corridor's edge: where P(the scan localises) falls below this
+  max_offset: 1.0          # m: predicted from -this to +this ...
+  offset_step: 0.05        # m: ... in these steps (`tnr envelope predict --offsets` overrides)
+  tracker_margin: 0.1      # m: `--drive --offset` is kept this far inside each node's corridor
+  min_corridor: 0.25       # m: the off-path stop is never nearer the path than this (the tracker's own error)

@@ -33,6 +33,7 @@ target_link_libraries(tnr_teach_repeat PUBLIC tnr_icp tnr_elevation tnr_topomap 
 # hyperparameters by Ceres' L-BFGS. Offline (training and prediction before a mission).
 add_library(tnr_envelope STATIC
   src/envelope/appearance.cpp
+  src/envelope/corridor.cpp
   src/envelope/gaussian_process.cpp
   src/envelope/hyperparameter_fit.cpp
 )

@@ -15,7 +15,7 @@ constexpr std::string_view kExtraPrefix = "extra.";
 // The named fields' keys; anything else read back goes to `extra`.
 constexpr std::string_view kNamed[] = {"sensor",     "extrinsic",   "config.icp",     "config.elevation",
                                        "teach_date", "tnr_version", "source_captures", "taught_path",
-                                       "taught_path_spans"};
+                                       "taught_path_spans", "corridors", "corridor.level", "corridor.model"};
 
 std::string format_matrix(const Eigen::Matrix4d& T) {
   // %.17g: every double reads back to the same bits.
@@ -76,6 +76,20 @@ bool parse_spans(std::string_view text, std::size_t points, std::vector<std::siz
   return true;
 }
 
+// "node left right" per line: node ids whole and ascending, both offsets >= 0.
+bool parse_corridors(std::string_view text, std::vector<NodeCorridor>& out) {
+  std::vector<double> v;
+  if (!parse_numbers(text, v) || v.empty() || v.size() % 3 != 0) return false;
+  out.clear();
+  for (std::size_t k = 0; k < v.size(); k += 3) {
+    if (v[k] < 0 || v[k] != std::floor(v[k]) || v[k] > 4294967295.0 || v[k + 1] < 0 || v[k + 2] < 0) return false;
+    const auto id = static_cast<std::uint32_t>(v[k]);
+    if (!out.empty() && id <= out.back().node) return false;
+    out.push_back({id, v[k + 1], v[k + 2]});
+  }
+  return true;
+}
+
 }  // namespace
 
 std::map<std::string, std::string> MapMetadata::to_key_values() const {
@@ -102,6 +116,19 @@ std::map<std::string, std::string> MapMetadata::to_key_values() const {
     std::string spans;
     for (const std::size_t i : taught_path_spans) spans += std::to_string(i) + '\n';
     kv["taught_path_spans"] = spans;
+  }
+  if (!corridors.empty()) {
+    std::string text;
+    char buf[96];
+    for (const NodeCorridor& c : corridors) {
+      std::snprintf(buf, sizeof buf, "%u %.17g %.17g\n", c.node, c.left_m, c.right_m);
+      text += buf;
+    }
+    kv["corridors"] = text;
+    char level[32];
+    std::snprintf(level, sizeof level, "%.17g", corridor_level);
+    kv["corridor.level"] = level;
+    kv["corridor.model"] = corridor_model;
   }
   for (const auto& [k, v] : extra) kv[std::string(kExtraPrefix) + k] = v;
   return kv;
@@ -134,6 +161,16 @@ bool MapMetadata::from_key_values(const std::map<std::string, std::string>& kv, 
   if (const auto it = kv.find("taught_path_spans");
       it != kv.end() && !parse_spans(it->second, m.taught_path.size(), m.taught_path_spans))
     return error = "metadata 'taught_path_spans' is not ascending indices into 'taught_path' from 0", false;
+  if (const auto it = kv.find("corridors"); it != kv.end()) {
+    if (!parse_corridors(it->second, m.corridors))
+      return error = "metadata 'corridors' is not 'node left right' lines (ascending node ids, offsets >= 0)", false;
+    std::vector<double> level;
+    const auto lv = kv.find("corridor.level");
+    if (lv == kv.end() || !parse_numbers(lv->second, level) || level.size() != 1 || !(level[0] > 0 && level[0] < 1))
+      return error = "metadata 'corridor.level' is not one probability in (0, 1)", false;
+    m.corridor_level = level[0];
+    get("corridor.model", m.corridor_model);
+  }
   for (const auto& [k, v] : kv) {
     if (std::find(std::begin(kNamed), std::end(kNamed), k) != std::end(kNamed)) continue;
     m.extra[k.starts_with(kExtraPrefix) ? k.substr(kExtraPrefix.size()) : k] = v;

@@ -1,6 +1,7 @@
-// `tnr envelope data | train | eval` (seed 001): training rows from a real simulated repeat
-// that starts on the path and moves out, a model fitted to rows whose quality falls with the
-// offset and judged on held-out rows, and bad input refused with the file named.
+// `tnr envelope data | train | predict | eval` (seed 001): training rows from a real simulated
+// repeat that starts on the path and moves out, the model trained on them predicting the map's
+// envelope (ENV.csv, PNG, corridors written into the map), a model fitted to rows whose quality
+// falls with the offset judged on held-out rows, and bad input refused with the file named.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,6 +12,7 @@
 #include "test_support.hpp"
 #include "tnr/envelope_model.hpp"
 #include "tnr/envelope_rows.hpp"
+#include "tnr/text_fields.hpp"
 
 namespace {
 
@@ -90,7 +92,7 @@ TEST(EnvelopeCli, ADamagedDataFileOrModelIsRefusedWithTheFileAndPlaceNamed) {
   EXPECT_NE(e.err.find("theta"), std::string::npos) << e.err;
 }
 
-TEST(EnvelopeCli, DataRowsFromASimulatedRepeatThatMovesOutToHalfAMetre) {
+TEST(EnvelopeCli, DataRowsFromASimulatedRepeatThatMovesOutToHalfAMetreTrainAModelWhoseCorridorsTheMapKeeps) {
   TempDir dir;
   const auto d = dir.path();
   const auto taught = tnr::test::simulate_and_teach(d, "hallway", 7);
@@ -118,6 +120,63 @@ TEST(EnvelopeCli, DataRowsFromASimulatedRepeatThatMovesOutToHalfAMetre) {
     EXPECT_LE(row.quality, 1.0);
   }
   EXPECT_GT(ok, rows.size() * 9 / 10);  // the hallway localises at half a metre
+
+  // A model from those rows predicts the map's envelope: ENV.csv, the figure, the corridors
+  // stored in a copy of the map and described by `tnr inspect`.
+  ASSERT_EQ(run_tnr("envelope train --data " + q(d / "data.csv") + " -o " + q(d / "model.json") + " --restarts 2").exit_code, 0);
+  const auto p = run_tnr("envelope predict --model " + q(d / "model.json") + " --map " + q(d / "map.tnrmap") +
+                         " --offsets -1:1:0.1 -o " + q(d / "env.csv") + " --png " + q(d / "env.png") + " --measured " +
+                         q(d / "data.csv") + " --write-map " + q(d / "enveloped.tnrmap") + " --json");
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  const auto pj = nlohmann::json::parse(p.out);
+  const std::size_t nodes = pj["nodes"];
+  EXPECT_EQ(pj["offsets"], 21);
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(d / "env.csv");
+    for (std::string line; std::getline(in, line);) lines.push_back(line);
+  }
+  ASSERT_EQ(lines.size(), 1 + nodes * 21);
+  EXPECT_EQ(lines[0], "node,offset_m,quality_mean,quality_sd,p_success");
+  std::size_t high_on_path = 0;
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const auto f = tnr::tools::text::split(lines[i], ',');
+    ASSERT_EQ(f.size(), 5u) << lines[i];
+    const auto num = [&](std::size_t k) { return std::stod(std::string(f[k])); };
+    const double offset = num(1), mean = num(2), sd = num(3), ps = num(4);
+    EXPECT_GE(sd, 0.0);
+    EXPECT_GE(ps, 0.0);
+    EXPECT_LE(ps, 1.0);
+    if (std::abs(offset) < 1e-9) high_on_path += mean > 0.8;
+  }
+  EXPECT_GT(high_on_path, nodes * 9 / 10);  // where it measured ~0.98, it predicts it
+  const std::string png = tnr::test::read_text(d / "env.png");
+  ASSERT_GT(png.size(), 1000u);
+  EXPECT_EQ(png.substr(1, 3), "PNG");
+  const auto i = run_tnr("inspect " + q(d / "enveloped.tnrmap") + " --json");
+  ASSERT_EQ(i.exit_code, 0) << i.err;
+  const auto ij = nlohmann::json::parse(i.out);
+  ASSERT_TRUE(ij.contains("corridors")) << i.out;
+  EXPECT_EQ(ij["corridors"]["count"], nodes);
+  EXPECT_DOUBLE_EQ(ij["corridors"]["level"].get<double>(), 0.9);
+  EXPECT_EQ(ij["corridors"]["model"], "model.json");
+  EXPECT_NEAR(ij["corridors"]["left_mean_m"].get<double>(), pj["corridor_left_mean_m"].get<double>(), 1e-9);
+  EXPECT_GE(ij["corridors"]["left_mean_m"].get<double>(), 0.3);  // it localised out to 0.5 m left
+  EXPECT_EQ(ij["nodes"], nodes);  // the nodes themselves untouched
+  EXPECT_FALSE(nlohmann::json::parse(run_tnr("inspect " + q(d / "map.tnrmap") + " --json").out).contains("corridors"));
+}
+
+TEST(EnvelopeCli, PredictRefusesABadOffsetGridAndAMissingModelWithTheReason) {
+  TempDir dir;
+  for (const char* bad : {"1:-1:0.1", "-1:1:0", "-1:1", "a:1:0.1", "-1:1:0.00001"}) {
+    const auto r = run_tnr(std::string("envelope predict --model x.json --map x.tnrmap -o e.csv --offsets ") + bad);
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    EXPECT_NE(r.err.find("--offsets"), std::string::npos) << bad << ": " << r.err;
+  }
+  const auto m = run_tnr("envelope predict --model " + q(dir / "none.json") + " --map x.tnrmap -o " + q(dir / "e.csv"));
+  EXPECT_EQ(m.exit_code, 2);
+  EXPECT_NE(m.err.find("none.json"), std::string::npos) << m.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "e.csv"));
 }
 
 }  // namespace

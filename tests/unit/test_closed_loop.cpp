@@ -183,6 +183,48 @@ TEST_F(ClosedLoop, DrivesTheTaughtHallwayToItsEndHalfAMetreLeftOfItWithoutAlloca
   EXPECT_EQ(r.result.perception_allocations_after_start, 0u);
 }
 
+TEST_F(ClosedLoop, AskedForHalfAMetreItKeepsInsideTheEnvelopesNarrowerCorridorsAndStopsForNone) {
+  // The map's envelope (seed 001): the nodes of the first 4 m 0.3 m wide on the left, the rest
+  // 1 m. With the tracker's 0.1 m margin the robot drives 0.2 m left there, then 0.5 m; the
+  // off-path rule (0.75 m without an envelope) follows the corridors too.
+  tnr::mapping::MapReader reader;
+  ASSERT_TRUE(reader.open(dir_->path() / "pruned.tnrmap").ok());
+  const tnr::loc::TaughtPath map_path(tnr::mapping::taught_route(reader), reader.metadata().taught_path_spans);
+  const std::size_t n = reader.nodes().size();
+  std::size_t narrow = 0;  // the first node 4 m or more along: wide from there on
+  while (narrow < n && map_path.locate(reader.nodes()[narrow].pose.translation().head<2>()).along_track < 4.0) ++narrow;
+  ASSERT_LT(narrow, n);
+  std::vector<tnr::runtime::NodeCorridor> corridors(n, {1.0, 1.0});
+  for (std::size_t i = 0; i < narrow; ++i) corridors[i] = {0.3, 1.0};
+  const Run r = drive("corridor", 0.5, [&](auto&, auto& options) {
+    options.corridors = corridors;
+    options.tracker_margin_m = 0.1;
+  });
+  ASSERT_TRUE(r.result.error.empty()) << r.result.error;
+  EXPECT_TRUE(r.result.control.completed);
+  EXPECT_TRUE(r.result.stops.empty());
+  // Where the narrow stretch ends on the taught pass's true track (the map frame is the teach
+  // pass's start, as the truth's is, to centimetres).
+  const tnr::loc::TaughtPath taught(r.taught.xy);
+  const double boundary = taught.locate(reader.nodes()[narrow].pose.translation().head<2>()).along_track;
+  const auto mean_offset = [&](double from, double to) {
+    double sum = 0;
+    int count = 0;
+    double along = 0;
+    for (std::size_t i = 1; i < r.served.xy.size(); ++i) {
+      if ((r.served.xy[i] - r.served.xy[i - 1]).norm() < 1e-5) continue;
+      const auto at = taught.locate_near(r.served.xy[i], along);
+      along = at.along_track;
+      if (along > from && along < to) sum += at.cross_track, ++count;
+    }
+    return count > 20 ? sum / count : NAN;
+  };
+  std::printf("narrow stretch ends %.2f m along of %.2f m\n", boundary, taught.length());
+  ASSERT_GT(boundary, 3.0);
+  EXPECT_NEAR(mean_offset(2.0, boundary - 0.2), 0.2, 0.05);
+  EXPECT_NEAR(mean_offset(boundary + 2.5, taught.length() - 0.3), 0.5, 0.05);
+}
+
 TEST_F(ClosedLoop, ASilentLidarStopsTheRobotWhichResumesOnceItRelocalisesAndCompletes) {
   const Run r = drive("dropout", 0.0, [](auto& sc, auto&) { sc.lidar_dropout = tnr::sim::ServeWindow{5.0, 1.0}; });
   ASSERT_TRUE(r.result.error.empty()) << r.result.error;

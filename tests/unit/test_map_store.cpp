@@ -345,6 +345,40 @@ TEST(MapStore, RealisticNodeIsCompact) {
   RecordProperty("bytes_per_node", static_cast<int>(per_node));
 }
 
+TEST(MapStore, TheEnvelopesCorridorsComeBackAsWrittenAndDamagedOnesAreRefused) {
+  MapMetadata m = make_map(1, 1).metadata;
+  EXPECT_EQ(m.to_key_values().count("corridors"), 0u);  // none predicted: nothing written
+  m.corridors = {{0, 0.85, 1.0 / 3.0}, {7, 0.0, 2.5}, {9, 1e-9, 0.25}};
+  m.corridor_level = 0.9;
+  m.corridor_model = "envelope_model.json";
+  auto kv = m.to_key_values();
+  MapMetadata back;
+  std::string error;
+  ASSERT_TRUE(MapMetadata::from_key_values(kv, back, error)) << error;
+  ASSERT_EQ(back.corridors.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(back.corridors[i].node, m.corridors[i].node);
+    EXPECT_TRUE(back.corridors[i].left_m == m.corridors[i].left_m) << i;  // to the bit
+    EXPECT_TRUE(back.corridors[i].right_m == m.corridors[i].right_m) << i;
+  }
+  EXPECT_EQ(back.corridor_level, 0.9);
+  EXPECT_EQ(back.corridor_model, "envelope_model.json");
+  EXPECT_EQ(back.extra.count("corridors"), 0u);
+  EXPECT_EQ(back.extra.count("corridor.level"), 0u);
+  for (const char* bad : {"0 1\n", "0 1 -0.5\n", "3 1 1\n2 1 1\n", "1.5 1 1\n", "0 1 nan\n", ""}) {
+    auto k = kv;
+    k["corridors"] = bad;
+    EXPECT_FALSE(MapMetadata::from_key_values(k, back, error)) << bad;
+    EXPECT_NE(error.find("corridors"), std::string::npos) << bad;
+  }
+  for (const char* bad : {"0", "1", "x", "0.5 0.5"}) {
+    auto k = kv;
+    k["corridor.level"] = bad;
+    EXPECT_FALSE(MapMetadata::from_key_values(k, back, error)) << bad;
+    EXPECT_NE(error.find("corridor.level"), std::string::npos) << bad;
+  }
+}
+
 TEST(MapStore, MetadataKeyValuesAndRouteStats) {
   MapMetadata m = make_map(1, 1).metadata;
   auto kv = m.to_key_values();

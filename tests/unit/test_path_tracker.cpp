@@ -106,6 +106,26 @@ TEST(PathTracker, HoldsALateralOffsetRoundTheBend) {
   EXPECT_LT(d.mean_abs_error, 0.02);
 }
 
+TEST(PathTracker, KeepsTheOffsetInsideEachNodesCorridorByItsMargin) {
+  const tnr::loc::TaughtPath path(bend_path(0.0));
+  PathTracker tracker(TrackerConfig{}, path, SpeedProfile({0.0}, {0.8}), 0.5);
+  using tnr::runtime::NodeCorridor;
+  const std::vector<NodeCorridor> corridors = {{1.0, 1.0}, {0.3, 1.0}, {0.05, 0.05}, {1.0, 0.2}};
+  tracker.keep_inside(corridors, 0.1);
+  EXPECT_DOUBLE_EQ(tracker.offset_at(0), 0.5);   // wide enough: as asked
+  EXPECT_DOUBLE_EQ(tracker.offset_at(1), 0.2);   // 0.3 m left, 0.1 m inside it
+  EXPECT_DOUBLE_EQ(tracker.offset_at(2), 0.0);   // narrower than the margin: on the path
+  EXPECT_DOUBLE_EQ(tracker.offset_at(3), 0.5);   // the right side does not limit a left offset
+  EXPECT_DOUBLE_EQ(tracker.offset_at(9), 0.5);   // a node the table lacks: as asked
+  EXPECT_DOUBLE_EQ(tnr::runtime::reference_offset({1.0, 0.2}, -0.5, 0.1), -0.1);
+  // The law uses it: at 0.5 m left on the straight, node 1 reads 0.3 m of lateral error.
+  const auto on_wide = tracker.step({2.0, 0.5}, 0.0, 0, 2.0);
+  const auto on_narrow = tracker.step({2.0, 0.5}, 0.0, 1, 2.0);
+  EXPECT_NEAR(on_wide.lateral_error_m, 0.0, 1e-9);
+  EXPECT_NEAR(on_narrow.lateral_error_m, 0.3, 1e-9);
+  EXPECT_LT(on_narrow.w_rad_s, -0.5);  // turning right, towards 0.2 m
+}
+
 TEST(PathTracker, ConvergesFromHalfAMetreOffWithoutOvershootingPastTheMargin) {
   const Drive d = drive_tracker(TrackerConfig{}, 0.0, -0.5, 4.0);  // errors judged after 4 m
   EXPECT_TRUE(d.completed);

@@ -82,6 +82,23 @@ TEST(SafetyMonitor, OffThePathBeyondTheMapsToleranceStops) {
   EXPECT_TRUE(inside.stops().empty());
 }
 
+TEST(SafetyMonitor, ANodesEnvelopeCorridorReplacesTheToleranceOnEachSideApart) {
+  // The node's corridor: 1.0 m left, 0.3 m right (the map's tolerance is 0.75 m either side).
+  const auto in_corridor = [](double cross) {
+    return [cross](SafetyInputs& in) {
+      in.cross_track_m = cross;
+      in.off_path_left_m = 1.0;
+      in.off_path_right_m = 0.3;
+    };
+  };
+  double first, resumed;
+  const auto right = run(in_corridor(-0.4), first, resumed);  // inside the tolerance, outside the corridor
+  expect_one_stop(right, StopReason::OffPath, first, resumed);
+  EXPECT_TRUE(run(in_corridor(0.9), first, resumed).stops().empty());  // outside the tolerance, inside the corridor
+  EXPECT_EQ(run(in_corridor(1.05), first, resumed).stops().size(), 1u);
+  EXPECT_TRUE(run(in_corridor(-0.25), first, resumed).stops().empty());
+}
+
 TEST(SafetyMonitor, AnObstacleInsideTheStoppingDistanceStopsAndOneBeyondItDoesNot) {
   const SafetyMonitor probe(SafetyConfig{}, 0.75, 2.0, 1);
   // 0.8 m/s, 2 m/s^2: 0.16 m braking + 0.12 m reaction + 0.5 m margin.

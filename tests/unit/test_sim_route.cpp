@@ -73,7 +73,7 @@ TEST(RouteSim, ARepeatPassHoldsItsLateralOffset) {
   EXPECT_NEAR(mean, 0.5, 0.1);
 }
 
-TEST(RouteSim, ARampedOffsetStartsOnThePathAndReachesTheOffsetAtTheRampsEnd) {
+TEST(RouteSim, ARampedOffsetStartsOnThePathAlongItAndReachesTheOffsetAtTheRampsEnd) {
   const sim::World world = load("hallway");
   sim::RouteSimConfig c;
   c.offset_m = -1.0;
@@ -82,6 +82,11 @@ TEST(RouteSim, ARampedOffsetStartsOnThePathAndReachesTheOffsetAtTheRampsEnd) {
   ASSERT_TRUE(r.reached_end);
   const auto& s0 = r.truth.front();
   EXPECT_NEAR(cross_track(world, s0.x, s0.y), 0.0, 0.02);  // on the taught start, not 1 m off it
+  // ... and heading along it: a linear ramp started atan(1 / 6) = 9.5 deg off, near the
+  // acquisition gate's 10.3 deg (over it for 1 m in 5 m: such a pass never localised).
+  const auto& w = world.route();
+  const double taught_yaw = std::atan2(w[1].y - w[0].y, w[1].x - w[0].x);
+  EXPECT_NEAR(std::remainder(s0.yaw - taught_yaw, 2 * M_PI), 0.0, 3.0 * M_PI / 180);  // 2.3 deg: the start heading looks 0.5 m on
   // Along the route (distance from the start, the hallway runs straight): half-way up the ramp,
   // about half the offset; past it (and the tracker's settling), the offset itself.
   double at_half = 0, after = 0;

@@ -134,7 +134,9 @@ ClosedLoopRepeat::ClosedLoopRepeat(const ClosedLoopOptions& options, loc::Repeat
       path_(path),
       tracker_(options.drive.tracker, path, std::move(profile), options.offset_m),
       base_from_sensor_(base_from_sensor),
-      shared_(options.odometry_capacity) {}
+      shared_(options.odometry_capacity) {
+  tracker_.keep_inside(options_.corridors, options_.tracker_margin_m);
+}
 
 ClosedLoopResult ClosedLoopRepeat::run(const std::string& lidar_uri, const tools::LidarSettings& lidar,
                                        drivers::CanBus& bus, const drivers::BaseDriverConfig& base,
@@ -150,7 +152,7 @@ ClosedLoopResult ClosedLoopRepeat::run(const std::string& lidar_uri, const tools
   SafetyMonitor safety(options_.drive.safety, options_.off_path_m, base.limits.max_a_m_s2, options_.drive.max_stops);
   PerceptionSink sink(localiser_, path_, shared_, options_, base_from_sensor_, observe, result);
   shared_.last_lidar_packet_s.store(utc_now_s());  // the sensor gets lidar_silent_s to start
-  ControlLoop control(options_.drive, bus, base, tracker_, safety, shared_);
+  ControlLoop control(options_.drive, bus, base, tracker_, safety, shared_, options_.corridors);
   control.start();
   std::uint64_t packets = 0;
   while (!control.finished()) {

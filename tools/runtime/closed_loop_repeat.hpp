@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "runtime/control_loop.hpp"
 #include "runtime/latency_histogram.hpp"
@@ -27,6 +28,10 @@ struct ClosedLoopOptions {
   DriveConfig drive;
   double offset_m = 0;         // drive this far left of the taught path (seed 001's passes)
   double off_path_m = 0.75;    // the map's lateral tolerance (its prune y semi-axis)
+  // The map's envelope by node index (runtime/node_corridor.hpp): the off-path rule and the
+  // tracker's offset keep inside it (the tracker `tracker_margin_m` from its edges). Empty: none.
+  std::vector<NodeCorridor> corridors;
+  double tracker_margin_m = 0.1;
   double robot_height_m = 0.8; // the elevation map's robot height: above it is overhead
   std::size_t odometry_capacity = 4096;
 };

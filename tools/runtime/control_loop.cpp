@@ -17,8 +17,9 @@ double utc_now_s() noexcept {
 }  // namespace
 
 ControlLoop::ControlLoop(const DriveConfig& config, drivers::CanBus& bus, const drivers::BaseDriverConfig& base,
-                         const PathTracker& tracker, SafetyMonitor& safety, ControlShared& shared)
-    : config_(config), bus_(bus), driver_(base), tracker_(tracker), safety_(safety), shared_(shared) {}
+                         const PathTracker& tracker, SafetyMonitor& safety, ControlShared& shared,
+                         std::span<const NodeCorridor> corridors)
+    : config_(config), bus_(bus), driver_(base), tracker_(tracker), safety_(safety), shared_(shared), corridors_(corridors) {}
 
 ControlLoop::~ControlLoop() { join(); }
 
@@ -161,6 +162,10 @@ void ControlLoop::tick(double now) noexcept {
   in.last_lidar_packet_s = shared_.last_lidar_packet_s.load(std::memory_order_acquire);
   in.base_fault = st.state == drivers::BaseState::Fault;
   in.cross_track_m = have_pose ? cmd.track.cross_track : 0.0;
+  if (p.node_index < corridors_.size()) {
+    in.off_path_left_m = corridors_[p.node_index].left_m;
+    in.off_path_right_m = corridors_[p.node_index].right_m;
+  }
   // The obstacle was measured at the scan: the robot has come closer since.
   in.obstacle_distance_m = p.obstacle_distance_m - std::max(0.0, cmd.track.along_track - p.along_track_m);
   in.speed_m_s = v_meas;

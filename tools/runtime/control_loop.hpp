@@ -13,11 +13,13 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <span>
 #include <thread>
 
 #include "runtime/drive_config.hpp"
 #include "runtime/latency_histogram.hpp"
 #include "runtime/latest_slot.hpp"
+#include "runtime/node_corridor.hpp"
 #include "runtime/path_tracker.hpp"
 #include "runtime/perception_output.hpp"
 #include "runtime/safety_monitor.hpp"
@@ -74,9 +76,11 @@ class ControlLoop {
  public:
   static constexpr std::chrono::milliseconds kPosePoll{1};
 
-  // `bus`, `tracker`, `safety`, `shared` must outlive the loop.
+  // `bus`, `tracker`, `safety`, `shared` and `corridors` must outlive the loop. `corridors`:
+  // the map's envelope by node index (empty: the safety monitor's own tolerance).
   ControlLoop(const DriveConfig& config, drivers::CanBus& bus, const drivers::BaseDriverConfig& base,
-              const PathTracker& tracker, SafetyMonitor& safety, ControlShared& shared);
+              const PathTracker& tracker, SafetyMonitor& safety, ControlShared& shared,
+              std::span<const NodeCorridor> corridors = {});
   ~ControlLoop();
   ControlLoop(const ControlLoop&) = delete;
   ControlLoop& operator=(const ControlLoop&) = delete;
@@ -102,6 +106,7 @@ class ControlLoop {
   const PathTracker& tracker_;
   SafetyMonitor& safety_;
   ControlShared& shared_;
+  std::span<const NodeCorridor> corridors_;
   ControlReport report_;
   std::array<fw::can::Frame, drivers::BaseDriver::kMaxFramesPerTick> out_{};
   std::thread thread_;

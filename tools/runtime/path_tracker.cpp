@@ -31,11 +31,12 @@ TrackerCommand PathTracker::step(const Eigen::Vector2d& position, double yaw_rad
   const double s = out.track.along_track;
   out.remaining_m = path_.end_along() - s + std::max(laps_after, 0) * path_.length();
   const loc::PathDirection dir = path_.direction_at(s, span, config_.direction_window_m);
-  out.lateral_error_m = out.track.cross_track - offset_m_;
+  const double offset = offset_at(span);
+  out.lateral_error_m = out.track.cross_track - offset;
   out.heading_error_rad = std::remainder(yaw_rad - dir.heading_rad, 2.0 * M_PI);
   // The reference is the taught path shifted sideways: on a bend its radius is 1/kappa - offset.
   const double k = dir.curvature_per_m;
-  const double shrink = 1.0 - k * offset_m_;
+  const double shrink = 1.0 - k * offset;
   out.curvature_per_m = shrink > 0.2 ? k / shrink : k / 0.2;
   if (out.remaining_m <= config_.end_tolerance_m) {
     out.completed = true;

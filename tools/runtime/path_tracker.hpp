@@ -1,7 +1,8 @@
 #pragma once
 // The path tracker of the closed-loop repeat: follows the taught path (as repeat measures it:
 // the current node's stretch, in the map frame the localiser reports) at a fixed lateral
-// offset, forward, for a skid-steer base commanded in (v, w).
+// offset (kept inside each node's envelope corridor when the map has one), forward, for a
+// skid-steer base commanded in (v, w).
 //
 // Lateral law (docs/path_tracker.md, where it is compared with pure pursuit): with e_y the
 // signed offset from the reference (taught path shifted by `offset`) and e_theta the heading
@@ -12,8 +13,10 @@
 // bend, and by a constant deceleration to the route's end. Pure computation: no state, no
 // allocation.
 #include <Eigen/Core>
+#include <span>
 
 #include "runtime/drive_config.hpp"
+#include "runtime/node_corridor.hpp"
 #include "runtime/speed_profile.hpp"
 #include "tnr/localisation/taught_path.hpp"
 
@@ -40,6 +43,16 @@ class PathTracker {
   TrackerCommand step(const Eigen::Vector2d& position, double yaw_rad, std::size_t span, double along_hint_m,
                       int laps_after = 0) const noexcept;
 
+  // Keeps the offset inside each node's corridor (by the node's index = its stretch `span`),
+  // `margin_m` from its edges. `corridors` must outlive the tracker; empty: the offset as given.
+  void keep_inside(std::span<const NodeCorridor> corridors, double margin_m) noexcept {
+    corridors_ = corridors;
+    margin_m_ = margin_m;
+  }
+  // The offset followed on stretch `span`.
+  double offset_at(std::size_t span) const noexcept {
+    return span < corridors_.size() ? reference_offset(corridors_[span], offset_m_, margin_m_) : offset_m_;
+  }
   double offset_m() const noexcept { return offset_m_; }
   const TrackerConfig& config() const noexcept { return config_; }
 
@@ -50,6 +63,8 @@ class PathTracker {
   const loc::TaughtPath& path_;
   SpeedProfile profile_;
   double offset_m_;
+  std::span<const NodeCorridor> corridors_;
+  double margin_m_ = 0;
 };
 
 }  // namespace tnr::runtime

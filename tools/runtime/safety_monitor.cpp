@@ -35,7 +35,9 @@ std::uint32_t SafetyMonitor::judge(const SafetyInputs& in) const noexcept {
   // an obstacle must not resume towards it.
   if (in.obstacle_distance_m <= stopping_distance_m(std::max(std::abs(in.speed_m_s), in.planned_speed_m_s)))
     c |= bit(StopReason::Obstacle);
-  if (std::abs(in.cross_track_m) > off_path_m_) c |= bit(StopReason::OffPath);
+  const double left = in.off_path_left_m >= 0 ? in.off_path_left_m : off_path_m_;
+  const double right = in.off_path_right_m >= 0 ? in.off_path_right_m : off_path_m_;
+  if (in.cross_track_m > left || in.cross_track_m < -right) c |= bit(StopReason::OffPath);
   return c;
 }
 

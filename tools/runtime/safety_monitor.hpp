@@ -4,7 +4,7 @@
 //   lost          the localiser's acceptance test failing for lost_after_s (its Lost state)
 //   lidar_silent  no lidar packet for lidar_silent_s
 //   base_fault    the base driver's rules (feedback timeout, e-stop, controller error, bus-off)
-//   off_path      farther from the taught path than the map's tolerance
+//   off_path      farther from the taught path than the node's corridor (else the map's tolerance)
 //   obstacle      a non-traversable point in the corridor within the stopping distance + margin
 //   operator      Ctrl-C / SIGTERM
 // A stop starts the moment any cause holds and ends only when every cause has been gone for
@@ -37,7 +37,10 @@ struct SafetyInputs {
   bool lost = false;                 // the localiser reports Lost (after having localised)
   double last_lidar_packet_s = 0;    // host clock
   bool base_fault = false;
-  double cross_track_m = 0;          // from the taught path
+  double cross_track_m = 0;          // from the taught path, positive left
+  // The current node's corridor (its envelope, runtime/node_corridor.hpp); < 0: the map's
+  // tolerance given at construction.
+  double off_path_left_m = -1, off_path_right_m = -1;
   double obstacle_distance_m = 1e300;  // front bumper -> nearest obstacle point ahead
   double speed_m_s = 0;              // measured
   double planned_speed_m_s = 0;      // what the tracker would command

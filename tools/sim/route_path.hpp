@@ -17,17 +17,19 @@ struct Path {
   std::vector<double> s;
   double length() const { return s.back(); }
 
-  // `ramp_m` > 0: the offset grows linearly from 0 at the start to `offset` at `ramp_m` along
-  // the route (the route resampled every 0.25 m first, so the ramp is smooth between sparse
-  // waypoints): a pass that starts on the taught path and moves out, as a robot told to drive
-  // off it does (seed 001's passes; one that starts > 0.75 m off never acquires, by rule).
+  // `ramp_m` > 0: the offset grows from 0 at the start to `offset` at `ramp_m` along the route
+  // by a smoothstep (the route resampled every 0.25 m first): a pass that starts on the taught
+  // path, heading along it, and moves out, as a robot told to drive off it does (seed 001's
+  // passes; one that starts > 0.75 m off never acquires, by rule). Smooth, not linear: a linear
+  // ramp starts the robot atan(offset / ramp_m) off the taught heading (11.3 deg for 1 m over
+  // 5 m), past the acquisition gate's 10.3 deg, so such a pass never localised at all.
   Path(const std::vector<Waypoint>& route, double offset, double ramp_m = 0) {
     const std::vector<Waypoint> w = ramp_m > 0 ? resampled(route, 0.25) : route;
     const std::size_t n = w.size();
     double along = 0;
     for (std::size_t i = 0; i < n; ++i) {
       if (i > 0) along += std::hypot(w[i].x - w[i - 1].x, w[i].y - w[i - 1].y);
-      const double here = ramp_m > 0 ? offset * std::min(1.0, along / ramp_m) : offset;
+      const double here = ramp_m > 0 ? offset * smoothstep(along / ramp_m) : offset;
       // The offset direction at a vertex: the mean of the adjacent segments' left normals.
       Eigen::Vector2d dir = Eigen::Vector2d::Zero();
       if (i + 1 < n) dir += Eigen::Vector2d(w[i + 1].x - w[i].x, w[i + 1].y - w[i].y).normalized();
@@ -38,6 +40,11 @@ struct Path {
     }
     s.push_back(0);
     for (std::size_t i = 1; i < n; ++i) s.push_back(s.back() + (p[i] - p[i - 1]).norm());
+  }
+  // 0 at u <= 0, 1 at u >= 1, zero slope at both ends: 3u^2 - 2u^3.
+  static double smoothstep(double u) {
+    u = std::clamp(u, 0.0, 1.0);
+    return u * u * (3.0 - 2.0 * u);
   }
   static std::vector<Waypoint> resampled(const std::vector<Waypoint>& w, double step_m) {
     std::vector<Waypoint> out;

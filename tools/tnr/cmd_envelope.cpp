@@ -1,6 +1,7 @@
-// tnr envelope data | train | eval: the localisation envelope of seed 001 (docs/envelope.md).
+// tnr envelope data | train | predict | eval: the localisation envelope of seed 001 (docs/envelope.md).
 //   tnr envelope data --map MAP --traj TRAJ.csv --truth REPEAT/groundtruth.csv --teach-truth TEACH/groundtruth.csv -o DATA.csv
 //   tnr envelope train --data A.csv [B.csv ...] -o MODEL.json [--descriptor D] [--json]
+//   tnr envelope predict [--model MODEL.json] --map MAP [--offsets -1:1:0.05] -o ENV.csv [--png ENV.png] [--write-map OUT.tnrmap]
 //   tnr envelope eval --model MODEL.json --data TEST.csv [--json]
 #include <chrono>
 #include <cstdio>
@@ -9,13 +10,17 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "tnr/atomic_file.hpp"
 #include "tnr/cli_support.hpp"
+#include "tnr/envelope_plot.hpp"
 #include "tnr/envelope_model.hpp"
 #include "tnr/envelope_rows.hpp"
+#include "tnr/localisation/envelope/corridor.hpp"
 #include "tnr/localisation/envelope/hyperparameter_fit.hpp"
 #include "tnr/localisation/taught_path.hpp"
 #include "tnr/mapping/map_store.hpp"
 #include "tnr/repeat_records.hpp"
+#include "tnr/text_fields.hpp"
 #include "tnr/teach_repeat_settings.hpp"
 
 namespace tnr::tools {
@@ -24,8 +29,9 @@ namespace {
 namespace env = loc::envelope;
 
 struct EnvelopeOptions {
-  std::string map, traj, truth, teach_truth, out, model, config;
-  std::vector<std::string> data;
+  std::string map, traj, truth, teach_truth, out, model, config, offsets, png, write_map;
+  std::vector<std::string> data, measured;
+  double level = -1;
   std::string descriptor = "class_histogram";
   double max_error = 0.2, success_quality = -1;
   std::size_t max_rows = 1500, restarts = 4;
@@ -135,6 +141,162 @@ int run_envelope_train(const EnvelopeOptions& o) {
   return kExitOk;
 }
 
+// "-1:1:0.05" -> -1, -0.95, ..., 1 (the end kept when the step reaches it within rounding).
+bool parse_offsets(const std::string& spec, std::vector<double>& out, std::string& error) {
+  const auto f = text::split(spec, ':');
+  double lo = 0, hi = 0, step = 0;
+  if (f.size() != 3 || !text::parse_double(f[0], lo) || !text::parse_double(f[1], hi) || !text::parse_double(f[2], step))
+    return error = "--offsets: FROM:TO:STEP, e.g. -1:1:0.05 (got \"" + spec + "\")", false;
+  if (!(step > 0) || !(hi > lo) || (hi - lo) / step > 10000)
+    return error = "--offsets: FROM < TO and 0 < STEP, at most 10000 steps (got \"" + spec + "\")", false;
+  out.clear();
+  const auto n = static_cast<long>(std::floor((hi - lo) / step + 1e-9));
+  for (long k = 0; k <= n; ++k) out.push_back(lo + static_cast<double>(k) * step);
+  return true;
+}
+
+struct NodePrediction {
+  std::uint32_t node = 0;
+  std::vector<env::Prediction> at;  // one per offset
+  std::vector<double> p_success;
+  env::Corridor corridor;
+};
+
+// Eq. (5)-(6) at every offset of every node: x = [a, d, c] (eq. 1) from the node's local map
+// and the taught path's curvature there, as `tnr envelope data` made the training rows.
+bool predict_nodes(mapping::MapReader& reader, const EnvelopeModel& m, const env::GaussianProcess& gp,
+                   const std::vector<double>& offsets, double level, std::vector<NodePrediction>& out, std::string& error) {
+  const loc::TaughtPath route(mapping::taught_route(reader), reader.metadata().taught_path_spans);
+  const std::size_t na = env::descriptor_size(m.descriptor);
+  std::vector<double> x(na + 2);
+  for (std::size_t i = 0; i < reader.nodes().size(); ++i) {
+    EnvelopeRow place;
+    if (!describe_node(reader, route, i, place, error))
+      return error = "node " + std::to_string(reader.nodes()[i].id) + ": " + error, false;
+    const std::vector<double>& a = place.appearance_by(m.descriptor);
+    std::copy(a.begin(), a.end(), x.begin());
+    x[na + 1] = place.curvature_per_m;
+    NodePrediction np;
+    np.node = reader.nodes()[i].id;
+    for (const double d : offsets) {
+      x[na] = d;
+      np.at.push_back(gp.predict(x));
+      np.p_success.push_back(env::success_probability(np.at.back(), m.success_quality));
+    }
+    np.corridor = env::corridor_from(offsets, np.p_success, level);
+    out.push_back(std::move(np));
+  }
+  return true;
+}
+
+std::string env_csv(const std::vector<NodePrediction>& nodes, const std::vector<double>& offsets) {
+  std::string s = "node,offset_m,quality_mean,quality_sd,p_success\n";
+  char line[128];
+  for (const NodePrediction& n : nodes)
+    for (std::size_t k = 0; k < offsets.size(); ++k) {
+      std::snprintf(line, sizeof line, "%u,%.4f,%.6f,%.6f,%.6f\n", n.node, offsets[k], n.at[k].mean,
+                    std::sqrt(std::max(n.at[k].variance, 0.0)), n.p_success[k]);
+      s.append(line);
+    }
+  return s;
+}
+
+// The map again with each node's corridor in its metadata (the nodes and edges untouched).
+bool write_corridor_map(const EnvelopeOptions& o, const std::vector<NodePrediction>& nodes, double level, std::string& error) {
+  mapping::TopometricMap map;
+  if (const auto st = mapping::read_map(o.map, map); !st) return error = o.map + ": " + st.error, false;
+  map.metadata.corridors.clear();
+  for (const NodePrediction& n : nodes) map.metadata.corridors.push_back({n.node, n.corridor.left_m, n.corridor.right_m});
+  map.metadata.corridor_level = level;
+  map.metadata.corridor_model = std::filesystem::path(o.model).filename().string();
+  if (const auto st = mapping::write_map(o.write_map, map); !st) return error = o.write_map + ": " + st.error, false;
+  return true;
+}
+
+bool plot_envelope(const EnvelopeOptions& o, mapping::MapReader& reader, const std::vector<NodePrediction>& nodes,
+                   const std::vector<double>& offsets, const EnvelopeModel& m, std::string& error) {
+  const loc::TaughtPath route(mapping::taught_route(reader), reader.metadata().taught_path_spans);
+  std::map<std::uint32_t, std::pair<Eigen::Vector2d, Eigen::Vector2d>> place;  // node -> (at, left normal)
+  std::vector<envelope_plot::NodeBar> bars;
+  for (std::size_t i = 0; i < nodes.size(); ++i) {
+    const Eigen::Vector2d at = reader.nodes()[i].pose.translation().head<2>();
+    const std::size_t span = route.span_count() == reader.nodes().size() ? i : 0;
+    const double along = route.locate_in_span(at, route.locate(at).along_track, span).along_track;
+    const double heading = route.direction_at(along, span, 1.0).heading_rad;
+    envelope_plot::NodeBar b;
+    b.at = route.point_at(along, span);
+    b.left = Eigen::Vector2d(-std::sin(heading), std::cos(heading));
+    b.offsets_m = offsets;
+    for (const env::Prediction& p : nodes[i].at) b.quality.push_back(p.mean);
+    b.left_m = nodes[i].corridor.left_m;
+    b.right_m = nodes[i].corridor.right_m;
+    place[nodes[i].node] = {b.at, b.left};
+    bars.push_back(std::move(b));
+  }
+  std::vector<envelope_plot::Measured> measured;
+  for (const std::string& f : o.measured) {
+    std::vector<EnvelopeRow> rows;
+    if (!read_envelope_rows(f, rows, error)) return false;
+    for (const EnvelopeRow& r : rows)
+      if (const auto it = place.find(r.node); it != place.end())
+        measured.push_back({it->second.first + r.offset_m * it->second.second, r.quality});
+  }
+  const PngImage img = envelope_plot::plot(bars, measured, m.success_quality,
+                                           "envelope of " + std::filesystem::path(o.map).filename().string());
+  error = img.write(o.png);
+  return error.empty();
+}
+
+int run_envelope_predict(const EnvelopeOptions& o_in) {
+  const char* name = "envelope predict";
+  EnvelopeOptions o = o_in;
+  std::string error;
+  EnvelopeSettings settings;
+  try {
+    settings = load_teach_repeat_settings(config_path(o.config, "teach_repeat.yaml")).envelope;
+  } catch (const std::exception& e) {
+    return fail(name, kExitUsage, e.what());
+  }
+  if (o.model.empty()) o.model = settings.model_file.string();
+  const double level = o.level > 0 ? o.level : settings.level;
+  std::vector<double> offsets;
+  if (!parse_offsets(o.offsets.empty() ? "-" + std::to_string(settings.max_offset_m) + ":" + std::to_string(settings.max_offset_m) +
+                                             ":" + std::to_string(settings.offset_step_m)
+                                       : o.offsets,
+                     offsets, error))
+    return fail(name, kExitUsage, error);
+  EnvelopeModel m;
+  if (!load_envelope_model(o.model, m, error)) return fail(name, kExitUsage, error);
+  const auto gp = env::GaussianProcess::fit(m.data, m.theta);
+  if (!gp) return fail(name, kExitUsage, o.model + ": its covariance is not positive definite");
+  mapping::MapReader reader;
+  if (const auto st = reader.open(o.map); !st) return fail(name, kExitUsage, o.map + ": " + st.error);
+  std::vector<NodePrediction> nodes;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!predict_nodes(reader, m, *gp, offsets, level, nodes, error)) return fail(name, kExitRuntime, o.map + ": " + error);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!write_file_atomically(o.out, env_csv(nodes, offsets), error)) return fail(name, kExitRuntime, error);
+  if (!o.png.empty() && !plot_envelope(o, reader, nodes, offsets, m, error)) return fail(name, kExitRuntime, error);
+  if (!o.write_map.empty() && !write_corridor_map(o, nodes, level, error)) return fail(name, kExitRuntime, error);
+  std::size_t on_path = 0;
+  double left = 0, right = 0, narrowest = 1e300;
+  for (const NodePrediction& n : nodes) {
+    on_path += n.corridor.on_path;
+    left += n.corridor.left_m / static_cast<double>(nodes.size());
+    right += n.corridor.right_m / static_cast<double>(nodes.size());
+    narrowest = std::min(narrowest, n.corridor.left_m + n.corridor.right_m);
+  }
+  const nlohmann::json j = {{"nodes", nodes.size()}, {"offsets", offsets.size()}, {"level", level}, {"model", o.model},
+                            {"nodes_on_path", on_path}, {"corridor_left_mean_m", left}, {"corridor_right_mean_m", right},
+                            {"corridor_narrowest_m", nodes.empty() ? 0.0 : narrowest}, {"seconds", seconds},
+                            {"out", o.out}, {"png", o.png}, {"map_out", o.write_map}};
+  if (o.json) std::cout << j.dump(2) << '\n';
+  else std::printf("tnr envelope predict: %zu nodes x %zu offsets; corridor at P >= %.2f: left %.2f m, right %.2f m on average, "
+                   "%zu of %zu nodes localise on the path (%.1f s) -> %s\n",
+                   nodes.size(), offsets.size(), level, left, right, on_path, nodes.size(), seconds, o.out.c_str());
+  return kExitOk;
+}
+
 int run_envelope_eval(const EnvelopeOptions& o) {
   const char* name = "envelope eval";
   std::string error;
@@ -152,7 +314,7 @@ int run_envelope_eval(const EnvelopeOptions& o) {
     const Eigen::VectorXd x = test.X.row(i).transpose();
     const env::Prediction p = gp->predict({x.data(), static_cast<std::size_t>(x.size())});
     se += (p.mean - test.y(i)) * (p.mean - test.y(i));
-    const bool predicted = success_probability(p, m.success_quality) >= 0.5;
+    const bool predicted = env::success_probability(p, m.success_quality) >= 0.5;
     const bool actual = rows[static_cast<std::size_t>(i)].success;
     (predicted ? (actual ? tp : fp) : (actual ? fn : tn))++;
   }
@@ -173,7 +335,7 @@ int run_envelope_eval(const EnvelopeOptions& o) {
 
 void add_envelope_command(CLI::App& root, CommandList& commands) {
   auto o = std::make_shared<EnvelopeOptions>();
-  CLI::App* app = root.add_subcommand("envelope", "The localisation envelope (seed 001): data, train, eval");
+  CLI::App* app = root.add_subcommand("envelope", "The localisation envelope (seed 001): data, train, predict, eval");
   app->require_subcommand(1);
   CLI::App* data = app->add_subcommand("data", "Training rows from a simulated repeat run (TRAJ.csv + ground truth)");
   data->add_option("--map", o->map, "The map the run localised against")->required();
@@ -196,12 +358,25 @@ void add_envelope_command(CLI::App& root, CommandList& commands) {
       ->check(CLI::Range(0.0, 1.0));
   train->add_option("--config", o->config, "teach_repeat.yaml (default: the shipped one)");
   train->add_flag("--json", o->json, "Print the figures as one JSON object");
+  CLI::App* predict = app->add_subcommand("predict", "Each node's predicted quality across the path, and its corridor");
+  predict->add_option("--model", o->model, "MODEL.json (default: teach_repeat.yaml envelope_model, the shipped model)");
+  predict->add_option("--map", o->map, "The map to predict the envelope of")->required();
+  predict->add_option("--offsets", o->offsets, "FROM:TO:STEP in m (default: teach_repeat.yaml envelope, -1:1:0.05)");
+  predict->add_option("-o,--out", o->out, "ENV.csv to write: node,offset_m,quality_mean,quality_sd,p_success")->required();
+  predict->add_option("--png", o->png, "Draw the route with the predicted quality across it (seed 001 Figs. 5-7)");
+  predict->add_option("--measured", o->measured, "DATA.csv rows drawn beside the prediction in --png");
+  predict->add_option("--write-map", o->write_map, "Write the map again with each node's corridor (may be --map itself)");
+  predict->add_option("--level", o->level, "A corridor's edge: P(success) below this (default: teach_repeat.yaml envelope.level)")
+      ->check(CLI::Range(0.5, 0.999));
+  predict->add_option("--config", o->config, "teach_repeat.yaml (default: the shipped one)");
+  predict->add_flag("--json", o->json, "Print the figures as one JSON object");
   CLI::App* eval = app->add_subcommand("eval", "F1, precision, recall and RMSE of a model on DATA.csv rows");
   eval->add_option("--model", o->model, "MODEL.json from tnr envelope train")->required();
   eval->add_option("--data", o->data, "DATA.csv files to test on")->required();
   eval->add_flag("--json", o->json, "Print the figures as one JSON object");
   commands.push_back({data, [o] { return run_envelope_data(*o); }});
   commands.push_back({train, [o] { return run_envelope_train(*o); }});
+  commands.push_back({predict, [o] { return run_envelope_predict(*o); }});
   commands.push_back({eval, [o] { return run_envelope_eval(*o); }});
 }
 

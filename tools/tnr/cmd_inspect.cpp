@@ -41,6 +41,14 @@ int run_inspect(const InspectOptions& o) {
   const std::size_t nodes = reader.nodes().size();
   const double per_node = nodes ? static_cast<double>(reader.file_bytes()) / static_cast<double>(nodes) : 0.0;
   const auto kv = reader.metadata().to_key_values();
+  const auto& corridors = reader.metadata().corridors;
+  double left_min = 1e300, right_min = 1e300, left_mean = 0, right_mean = 0;
+  for (const auto& c : corridors) {
+    if (!reader.find(c.node)) return fail(name, kExitUsage, o.map + ": metadata 'corridors' names node " + std::to_string(c.node) + ", which the map lacks");
+    left_min = std::min(left_min, c.left_m), right_min = std::min(right_min, c.right_m);
+    left_mean += c.left_m / static_cast<double>(corridors.size());
+    right_mean += c.right_m / static_cast<double>(corridors.size());
+  }
 
   if (o.json) {
     nlohmann::json j;
@@ -60,6 +68,13 @@ int run_inspect(const InspectOptions& o) {
     // A pruned map keeps the route as taught (repeat's cross-track is measured from it); 0: dense.
     j["taught_path_points"] = reader.metadata().taught_path.size();
     j["taught_path_spans"] = reader.metadata().taught_path_spans.size();
+    if (!corridors.empty()) {  // the envelope (seed 001): `tnr envelope predict --write-map`
+      nlohmann::json per_node = nlohmann::json::array();
+      for (const auto& c : corridors) per_node.push_back({{"node", c.node}, {"left_m", c.left_m}, {"right_m", c.right_m}});
+      j["corridors"] = {{"count", corridors.size()}, {"level", reader.metadata().corridor_level},
+                        {"model", reader.metadata().corridor_model}, {"left_min_m", left_min}, {"left_mean_m", left_mean},
+                        {"right_min_m", right_min}, {"right_mean_m", right_mean}, {"nodes", per_node}};
+    }
     if (nodes) {
       j["first_time_s"] = reader.nodes().front().time_s;
       j["last_time_s"] = reader.nodes().back().time_s;
@@ -74,6 +89,10 @@ int run_inspect(const InspectOptions& o) {
             << route.spacing_min_m << " m, max " << route.spacing_max_m << " m\n"
             << "points " << points << " (raw " << raw_points << "); file " << reader.file_bytes() << " bytes, "
             << static_cast<std::uint64_t>(per_node) << " bytes per node\n";
+  if (!corridors.empty())
+    std::cout << "envelope: " << corridors.size() << " of " << nodes << " nodes have a corridor at P >= "
+              << reader.metadata().corridor_level << " (" << reader.metadata().corridor_model << "): left mean "
+              << left_mean << " m, min " << left_min << " m; right mean " << right_mean << " m, min " << right_min << " m\n";
   for (const auto& [k, v] : kv) std::cout << "  " << k << ": " << brief(v) << '\n';
   return kExitOk;
 }

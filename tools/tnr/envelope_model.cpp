@@ -70,9 +70,4 @@ bool load_envelope_model(const std::filesystem::path& file, EnvelopeModel& m, st
   return true;
 }
 
-double success_probability(const loc::envelope::Prediction& p, double threshold) noexcept {
-  const double sd = std::sqrt(std::max(p.variance, 1e-18));
-  return 0.5 * std::erfc((threshold - p.mean) / (sd * std::sqrt(2.0)));
-}
-
 }  // namespace tnr::tools

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "tnr/localisation/envelope/appearance.hpp"
+#include "tnr/localisation/envelope/corridor.hpp"
 #include "tnr/localisation/envelope/gaussian_process.hpp"
 
 namespace tnr::tools {
@@ -22,8 +23,5 @@ bool save_envelope_model(const std::filesystem::path& file, const EnvelopeModel&
 // Refused with the reason: not JSON, a key missing or of the wrong kind, a non-finite or
 // non-positive theta, rows of the wrong width for the descriptor.
 bool load_envelope_model(const std::filesystem::path& file, EnvelopeModel& m, std::string& error);
-
-// P(y >= threshold) under the prediction N(mean, variance).
-double success_probability(const loc::envelope::Prediction& p, double threshold) noexcept;
 
 }  // namespace tnr::tools

@@ -157,6 +157,22 @@ double map_off_path(const DriveRequest& r, const PassSettings& s) {
   return s.teach_repeat.repeat.acquire_y_m;  // the map's prune y semi-axis when it recorded one
 }
 
+// The map's envelope by node index (seed 001), when it holds one and no tolerance was set by
+// hand (--off-path, drive.safety.off_path): each side at least envelope.min_corridor, so that a
+// node whose prediction is poor on the path itself stops the robot only by the localiser's own
+// rules (lost), not at once for the tracker's centimetres. Nodes it does not name: `uniform_m`.
+std::vector<runtime::NodeCorridor> map_corridors(const DriveRequest& r, const PassSettings& s,
+                                                 const mapping::MapReader& reader, double uniform_m) {
+  const auto& stored = reader.metadata().corridors;
+  if (r.off_path_m > 0 || s.teach_repeat.drive.safety.off_path_m > 0 || stored.empty()) return {};
+  std::vector<runtime::NodeCorridor> table(reader.nodes().size(), {uniform_m, uniform_m});
+  const double floor_m = s.teach_repeat.envelope.min_corridor_m;
+  for (const mapping::NodeCorridor& c : stored)
+    if (const mapping::NodeInfo* n = reader.find(c.node))
+      table[static_cast<std::size_t>(n - reader.nodes().data())] = {std::max(c.left_m, floor_m), std::max(c.right_m, floor_m)};
+  return table;
+}
+
 runtime::SpeedProfile profile_of(const mapping::MapReader& reader, const loc::TaughtPath& path) {
   std::vector<Eigen::Vector2d> xy;
   std::vector<double> t;
@@ -235,7 +251,8 @@ int run_repeat_drive(const DriveRequest& q, PassSettings& settings, mapping::Map
     return fail(name, kExitUsage, "--drive needs live sources (udp:// lidar; can://, slcan+udp:// or sim:// base): a recording cannot be driven");
   if (path.empty()) return fail(name, kExitUsage, "the map holds no taught path to drive");
   const double off_path_m = map_off_path(q, settings);
-  if (std::abs(q.offset_m) >= off_path_m)
+  std::vector<runtime::NodeCorridor> corridors = map_corridors(q, settings, reader, off_path_m);
+  if (corridors.empty() && std::abs(q.offset_m) >= off_path_m)
     return fail(name, kExitUsage, "--offset " + std::to_string(q.offset_m) + " m is beyond the off-path stop (" +
                                       std::to_string(off_path_m) + " m; --off-path sets it)");
   drivers::CanOpenResult bus = open_base_bus(q.base, settings.base, 0);
@@ -252,6 +269,11 @@ int run_repeat_drive(const DriveRequest& q, PassSettings& settings, mapping::Map
   if (q.max_speed_m_s > 0) options.drive.tracker.max_speed_m_s = std::min(options.drive.tracker.max_speed_m_s, q.max_speed_m_s);
   options.offset_m = q.offset_m;
   options.off_path_m = off_path_m;
+  std::size_t offset_narrowed = 0;  // nodes where the envelope keeps the tracker nearer the path
+  const double margin = settings.teach_repeat.envelope.tracker_margin_m;
+  for (const runtime::NodeCorridor& c : corridors) offset_narrowed += runtime::reference_offset(c, q.offset_m, margin) != q.offset_m;
+  options.corridors = std::move(corridors);
+  options.tracker_margin_m = margin;
   options.robot_height_m = settings.teach_repeat.elevation.robot_height_m;
   options.odometry_capacity = settings.teach_repeat.odometry_buffer;
   runtime::ClosedLoopRepeat loop(options, localiser, path, profile_of(reader, path), base_from_sensor);
@@ -273,7 +295,12 @@ int run_repeat_drive(const DriveRequest& q, PassSettings& settings, mapping::Map
   const runtime::ControlReport& k = result.control;
   for (const runtime::StopRecord& s : result.stops)
     std::fprintf(stderr, "tnr repeat: stop at %.3f (%s) for %.2f s\n", s.t_s, to_string(s.reason), s.duration_s);
-  if (q.json) std::cout << to_json(result, localiser.counters(), q, off_path_m).dump(2) << '\n';
+  if (q.json) {
+    nlohmann::json j = to_json(result, localiser.counters(), q, off_path_m);
+    j["envelope_corridors"] = options.corridors.size();  // 0: the map's tolerance either side
+    j["offset_narrowed_nodes"] = offset_narrowed;
+    std::cout << j.dump(2) << '\n';
+  }
   else
     std::printf("tnr repeat --drive: %s, %.1f m driven, %zu stops, %llu scans (%llu localised); scan->pose p99 %.1f ms, %.1f Hz commands -> %s\n",
                 k.completed ? "route completed" : k.never_localised ? "never localised (not driven)" : "route NOT completed",

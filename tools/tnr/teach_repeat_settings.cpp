@@ -95,6 +95,15 @@ TeachRepeatSettings load_teach_repeat_settings(const std::filesystem::path& file
     r->finish();
   }
   if (auto d = root.optional_child("drive")) load_drive_settings(*d, s.drive);
+  s.envelope.model_file = root.path_to("envelope_model", "envelope_model.json");
+  if (auto e = root.optional_child("envelope")) {
+    s.envelope.level = e->real("level", 0.9, 0.5, 0.999);
+    s.envelope.max_offset_m = e->real("max_offset", 1.0, 0.05, 10.0);
+    s.envelope.offset_step_m = e->real("offset_step", 0.05, 0.005, 1.0);
+    s.envelope.tracker_margin_m = e->real("tracker_margin", 0.1, 0.0, 1.0);
+    s.envelope.min_corridor_m = e->real("min_corridor", 0.25, 0.0, 10.0);
+    e->finish();
+  }
   root.finish();
   s.icp = load_icp_settings(s.icp_file);
   const ElevationSettings e = load_elevation_settings(s.elevation_file);

@@ -42,6 +42,16 @@ struct MapEdge {
   Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Identity();
 };
 
+// A node's localisation envelope (seed 001): how far either side of the taught path (metres,
+// left positive, both >= 0) the envelope model predicts that repeat still localises against
+// the node with at least the map's `corridor_level` probability. `tnr envelope predict
+// --write-map` stores them; repeat's off-path rule and tracker keep inside them.
+struct NodeCorridor {
+  std::uint32_t node = 0;
+  double left_m = 0;
+  double right_m = 0;
+};
+
 // How the map was made. The named fields are what every map carries; `extra` holds anything
 // else a tool wants to keep (key -> value, free text). All of it is stored as text.
 struct MapMetadata {
@@ -64,14 +74,20 @@ struct MapMetadata {
   // reads its cross-track off that node's stretch only (the stretches meet with a jump: the
   // teach chain's drift between two kept nodes). Empty: the whole path is one stretch.
   std::vector<std::size_t> taught_path_spans;
+  // The envelope, one corridor per node in the nodes' order (empty: none predicted; repeat then
+  // uses the pruning ellipsoid's y semi-axis), the success probability its edges stand for and
+  // the model that predicted it (its file name).
+  std::vector<NodeCorridor> corridors;
+  double corridor_level = 0;
+  std::string corridor_model;
   std::map<std::string, std::string> extra;
 
   // The metadata as the store keeps it: one key/value pair per field ("sensor", "extrinsic"
   // (16 numbers, row-major, %.17g so it reads back bit-exact), "config.icp",
   // "config.elevation", "teach_date", "tnr_version", "source_captures" (one per line),
   // "taught_path" ("x y" per line, %.17g; absent when empty), "taught_path_spans" (one index
-  // per line; absent when empty) and "extra.KEY" for each extra
-  // entry).
+  // per line; absent when empty), "corridors" ("node left right" per line; absent when empty,
+  // as are "corridor.level" and "corridor.model") and "extra.KEY" for each extra entry).
   std::map<std::string, std::string> to_key_values() const;
   // The reverse; false (with `error`) when a named field does not parse. Unknown keys that
   // are not "extra.*" are kept in `extra` under their own name, so newer writers' keys survive.
