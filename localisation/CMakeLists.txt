@@ -36,6 +36,7 @@ add_library(tnr_envelope STATIC
   src/envelope/corridor.cpp
   src/envelope/gaussian_process.cpp
   src/envelope/hyperparameter_fit.cpp
+  src/envelope/localises_screen.cpp
 )
 target_include_directories(tnr_envelope PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tnr_envelope PUBLIC tnr_features Eigen3::Eigen PRIVATE Ceres::ceres)

@@ -22,6 +22,11 @@ std::size_t LocalisabilityGraph::pairs_run() const noexcept {
   return static_cast<std::size_t>(std::count_if(tested.begin(), tested.end(), [](const TestedPair& p) { return !p.inferred; }));
 }
 
+std::size_t LocalisabilityGraph::pairs_predicted() const noexcept {
+  return static_cast<std::size_t>(
+      std::count_if(tested.begin(), tested.end(), [](const TestedPair& p) { return p.verdict.predicted; }));
+}
+
 std::vector<std::pair<std::size_t, std::size_t>> LocalisabilityGraph::edges() const {
   std::vector<std::pair<std::size_t, std::size_t>> out;
   // Consecutive links first, then the tested successes beyond them; `tested` is sorted, so the

@@ -63,6 +63,20 @@ PairVerdict LocalisesPairTester::test(std::size_t l) {
   return v;
 }
 
+ScreenedPairTester::ScreenedPairTester(std::span<const RelativeEdge> dense, CloudSource clouds, const PruneConfig& config)
+    : inner_(dense, std::move(clouds), config), screen_(*config.screen) {}
+
+void ScreenedPairTester::set_reference(std::size_t k) {
+  k_ = k;
+  reference_built_ = false;
+}
+
+PairVerdict ScreenedPairTester::test(std::size_t l) {
+  if (const auto v = screen_.predict(k_, l)) return *v;
+  if (!reference_built_) inner_.set_reference(k_), reference_built_ = true;
+  return inner_.test(l);
+}
+
 PruneResult prune(std::span<const RelativeEdge> dense, const CloudSource& clouds, const PruneConfig& config,
                   const std::function<void(const GraphProgress&)>& progress, std::stop_token stop) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -74,8 +88,11 @@ PruneResult prune(std::span<const RelativeEdge> dense, const CloudSource& clouds
   options.progress = progress;
   options.stop = std::move(stop);
   const std::size_t nodes = dense.size() + 1;
-  out.graph = build_localisability_graph(
-      nodes, [&] { return std::make_unique<LocalisesPairTester>(dense, clouds, config); }, options);
+  const PairTesterFactory make = [&]() -> std::unique_ptr<PairTester> {
+    if (config.screen) return std::make_unique<ScreenedPairTester>(dense, clouds, config);
+    return std::make_unique<LocalisesPairTester>(dense, clouds, config);
+  };
+  out.graph = build_localisability_graph(nodes, make, options);
   if (!out.graph.cancelled) {
     out.kept = fewest_nodes_path(out.graph);
     out.edges = kept_edges(dense, out.kept);

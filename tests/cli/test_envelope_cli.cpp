@@ -166,6 +166,75 @@ TEST(EnvelopeCli, DataRowsFromASimulatedRepeatThatMovesOutToHalfAMetreTrainAMode
   EXPECT_FALSE(nlohmann::json::parse(run_tnr("inspect " + q(d / "map.tnrmap") + " --json").out).contains("corridors"));
 }
 
+TEST(EnvelopeCli, PruneSkipsTheLocalisesPairsAModelOfPairsIsSureOfAndRunsTheRest) {
+  TempDir dir;
+  const auto d = dir.path();
+  ASSERT_EQ(tnr::test::simulate_and_teach(d, "hallway", 12, "dense.tnrmap").exit_code, 0);
+  const std::string prune = "prune " + q(d / "dense.tnrmap") + " --samples 8 --threads 2 -q --json";
+  const auto plain = run_tnr(prune + " -o " + q(d / "plain.tnrmap") + " --report " + q(d / "report.json"));
+  ASSERT_EQ(plain.exit_code, 0) << plain.err;
+  const auto pj = nlohmann::json::parse(plain.out);
+  // PAIRS.csv: one row per pair LOCALISES ran, x = [a_k, distance k -> l, c_k], y = its outcome.
+  const auto rows = run_tnr("envelope data --map " + q(d / "dense.tnrmap") + " --prune-report " + q(d / "report.json") +
+                            " -o " + q(d / "pairs.csv") + " --json");
+  ASSERT_EQ(rows.exit_code, 0) << rows.err;
+  EXPECT_EQ(nlohmann::json::parse(rows.out)["rows"], pj["pairs_tested"]);
+  std::vector<EnvelopeRow> pairs;
+  std::string error;
+  ASSERT_TRUE(tnr::tools::read_envelope_rows((d / "pairs.csv").string(), pairs, error)) << error;
+  ASSERT_GT(pairs.size(), 20u);
+  for (EnvelopeRow& r : pairs) {
+    EXPECT_EQ(r.target, tnr::tools::RowTarget::Localises);
+    EXPECT_GT(r.offset_m, 0.05);  // l lies ahead of k
+    EXPECT_EQ(r.quality, r.success ? 1.0 : 0.0);  // y: the outcome itself
+    // A rule the model can be sure of: a pair closer than 0.5 m localises, a farther one not.
+    r.success = r.offset_m < 0.5;
+    r.quality = r.success ? 1.0 : 0.0;
+  }
+  ASSERT_TRUE(tnr::tools::write_envelope_rows((d / "rule.csv").string(), pairs, error)) << error;
+  const auto t = run_tnr("envelope train --data " + q(d / "rule.csv") + " -o " + q(d / "pairs_model.json") + " --restarts 2 --json");
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(t.out)["success_quality"].get<double>(), 0.5);  // y is 1 or 0
+  const auto screened = run_tnr(prune + " -o " + q(d / "screened.tnrmap") + " --envelope " + q(d / "pairs_model.json") +
+                                " --report " + q(d / "screened.json"));
+  ASSERT_EQ(screened.exit_code, 0) << screened.err;
+  const auto sj = nlohmann::json::parse(screened.out);
+  std::printf("ICP calls %d -> %d, kept %d -> %d, %d pairs predicted\n", pj["icp_calls"].get<int>(),
+              sj["icp_calls"].get<int>(), pj["nodes_after"].get<int>(), sj["nodes_after"].get<int>(),
+              sj["pairs_predicted"].get<int>());
+  EXPECT_GT(sj["pairs_predicted"].get<int>(), 0);
+  EXPECT_LT(sj["icp_calls"].get<int>(), pj["icp_calls"].get<int>());
+  // The predictions follow the rule (nodes ~0.2 m apart): next neighbours pass, four apart fail.
+  std::size_t near = 0, far = 0;
+  const auto report = nlohmann::json::parse(tnr::test::read_text(d / "screened.json"));
+  for (const auto& p : report["pairs"]) {
+    if (!p["predicted"].get<bool>()) continue;
+    EXPECT_EQ(p["icp_calls"], 0);
+    const int gap = p["l"].get<int>() - p["k"].get<int>();
+    if (gap == 1) {
+      EXPECT_TRUE(p["localises"].get<bool>());
+      ++near;
+    }
+    if (gap >= 4) {
+      EXPECT_FALSE(p["localises"].get<bool>());
+      ++far;
+    }
+  }
+  EXPECT_GT(near, 5u);
+  EXPECT_GT(far, 0u);
+  // Each model serves its own command only.
+  const auto wrong = run_tnr("envelope predict --model " + q(d / "pairs_model.json") + " --map " + q(d / "plain.tnrmap") +
+                             " -o " + q(d / "env.csv"));
+  EXPECT_EQ(wrong.exit_code, 2);
+  EXPECT_NE(wrong.err.find("LOCALISES pairs"), std::string::npos) << wrong.err;
+  ASSERT_TRUE(tnr::tools::write_envelope_rows((d / "rows.csv").string(), synthetic_rows(40, 5), error));
+  ASSERT_EQ(run_tnr("envelope train --data " + q(d / "rows.csv") + " -o " + q(d / "repeat_model.json")).exit_code, 0);
+  const auto wrong2 = run_tnr(prune + " -o " + q(d / "x.tnrmap") + " --envelope " + q(d / "repeat_model.json"));
+  EXPECT_EQ(wrong2.exit_code, 2);
+  EXPECT_NE(wrong2.err.find("repeat scans"), std::string::npos) << wrong2.err;
+  EXPECT_FALSE(std::filesystem::exists(d / "x.tnrmap"));
+}
+
 TEST(EnvelopeCli, PredictRefusesABadOffsetGridAndAMissingModelWithTheReason) {
   TempDir dir;
   for (const char* bad : {"1:-1:0.1", "-1:1:0", "-1:1", "a:1:0.1", "-1:1:0.00001"}) {

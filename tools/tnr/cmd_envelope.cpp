@@ -5,6 +5,7 @@
 //   tnr envelope eval --model MODEL.json --data TEST.csv [--json]
 #include <chrono>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -29,7 +30,7 @@ namespace {
 namespace env = loc::envelope;
 
 struct EnvelopeOptions {
-  std::string map, traj, truth, teach_truth, out, model, config, offsets, png, write_map;
+  std::string map, traj, truth, teach_truth, out, model, config, offsets, png, write_map, prune_report;
   std::vector<std::string> data, measured;
   double level = -1;
   std::string descriptor = "class_histogram";
@@ -38,24 +39,74 @@ struct EnvelopeOptions {
   bool json = false;
 };
 
-// What a row takes from its node: the appearance by every descriptor, the taught path's
-// curvature there (over 2 m of path). The same for every scan matched against the node.
-bool describe_node(mapping::MapReader& reader, const loc::TaughtPath& route, std::size_t index, EnvelopeRow& place,
-                   std::string& error) {
-  const mapping::NodeInfo& info = reader.nodes()[index];
-  mapping::MapNode node;
-  if (const mapping::MapStatus st = reader.load_node(info.id, node); !st) return error = st.error, false;
-  for (const env::Descriptor d : env::kDescriptors)
-    place.appearance[static_cast<std::size_t>(d)] = env::describe(node.local_map, d);
-  const Eigen::Vector2d at = info.pose.translation().head<2>();
-  const std::size_t span = route.span_count() == reader.nodes().size() ? index : 0;
-  const double s = route.locate_in_span(at, route.locate(at).along_track, span).along_track;
-  place.curvature_per_m = route.direction_at(s, span, 1.0).curvature_per_m;
-  return true;
+// PAIRS.csv from `tnr prune --report`: one row per LOCALISES pair the pruner ran (not those it
+// inferred or predicted), x = [a_k, distance from k to l, c_k], y = 1 if it localised, else 0.
+int run_envelope_pairs(const EnvelopeOptions& o) {
+  const char* name = "envelope data";
+  std::string error;
+  mapping::MapReader reader;
+  if (const auto st = reader.open(o.map); !st) return fail(name, kExitUsage, o.map + ": " + st.error);
+  nlohmann::json report;
+  {
+    std::ifstream in(o.prune_report);
+    if (!in) return fail(name, kExitUsage, "cannot read " + o.prune_report);
+    try {
+      report = nlohmann::json::parse(in);
+      if (report.value("map", "").empty() || !report.contains("pairs")) throw std::runtime_error("no \"pairs\": not a tnr prune --report");
+    } catch (const std::exception& e) {
+      return fail(name, kExitUsage, o.prune_report + ": " + e.what());
+    }
+  }
+  const loc::TaughtPath route(mapping::taught_route(reader), reader.metadata().taught_path_spans);
+  const std::vector<double> along = chain_distances(reader);
+  std::map<std::uint32_t, std::size_t> index;
+  for (std::size_t i = 0; i < reader.nodes().size(); ++i) index[reader.nodes()[i].id] = i;
+  std::map<std::uint32_t, EnvelopeRow> places;
+  std::vector<EnvelopeRow> rows;
+  try {
+    for (const auto& p : report.at("pairs")) {
+      if (p.value("inferred", false) || p.value("predicted", false)) continue;
+      const auto k = p.at("k").get<std::uint32_t>(), l = p.at("l").get<std::uint32_t>();
+      if (!index.count(k) || !index.count(l))
+        return fail(name, kExitUsage, o.prune_report + ": pair (" + std::to_string(k) + ", " + std::to_string(l) + ") names a node " + o.map + " lacks: the report of another map?");
+      auto it = places.find(k);
+      if (it == places.end()) {
+        EnvelopeRow place;
+        if (!describe_node(reader, route, index[k], place, error)) return fail(name, kExitRuntime, o.map + ": " + error);
+        it = places.emplace(k, std::move(place)).first;
+      }
+      EnvelopeRow row = it->second;
+      row.target = RowTarget::Localises;
+      row.node = k;
+      row.t = l;
+      row.offset_m = along[index[l]] - along[index[k]];
+      // y: 1 when the pair localised, else 0. Its least inlier ratio does not say: in a
+      // hallway most failures keep 0.9 of their points, converged to the wrong place along it
+      // (eq. 8 fails on e_t), so the GP regresses the outcome itself (least-squares
+      // classification, Rasmussen & Williams 2006, Section 6.5), thresholded at 0.5.
+      row.success = p.at("localises").get<bool>();
+      row.quality = row.success ? 1.0 : 0.0;
+      row.position_error_m = p.at("max_e_t").get<double>();
+      rows.push_back(std::move(row));
+    }
+  } catch (const nlohmann::json::exception& e) {
+    return fail(name, kExitUsage, o.prune_report + ": " + e.what());
+  }
+  if (rows.empty()) return fail(name, kExitUsage, o.prune_report + ": no tested pairs");
+  if (!write_envelope_rows(o.out, rows, error)) return fail(name, kExitRuntime, error);
+  std::size_t ok = 0;
+  for (const auto& r : rows) ok += r.success;
+  const nlohmann::json j = {{"rows", rows.size()}, {"successes", ok}, {"nodes", places.size()}, {"out", o.out}, {"target", "localises"}};
+  if (o.json) std::cout << j.dump(2) << '\n';
+  else std::printf("tnr envelope data: %zu LOCALISES pairs (%zu localise) from %zu references -> %s\n", rows.size(), ok, places.size(), o.out.c_str());
+  return kExitOk;
 }
 
 int run_envelope_data(const EnvelopeOptions& o) {
   const char* name = "envelope data";
+  if (!o.prune_report.empty()) return run_envelope_pairs(o);
+  if (o.traj.empty() || o.truth.empty() || o.teach_truth.empty())
+    return fail(name, kExitUsage, "--traj, --truth and --teach-truth are required (or --prune-report)");
   std::string error;
   JudgedRun run;
   if (!open_judged_run(o.traj, o.map, o.truth, o.teach_truth, run, error)) return fail(name, kExitUsage, error);
@@ -93,7 +144,9 @@ int run_envelope_data(const EnvelopeOptions& o) {
   return kExitOk;
 }
 
-double shipped_success_quality(const std::string& config) {
+// What passes: repeat's acceptance test; for LOCALISES pairs (y is 1 or 0), one half.
+double shipped_success_quality(const std::string& config, RowTarget target) {
+  if (target == RowTarget::Localises) return 0.5;
   return load_teach_repeat_settings(config_path(config, "teach_repeat.yaml")).repeat.min_inlier_ratio;
 }
 
@@ -112,8 +165,9 @@ int run_envelope_train(const EnvelopeOptions& o) {
     rows.push_back(all[static_cast<std::size_t>(k)]);
   EnvelopeModel m;
   m.descriptor = *d;
+  m.target = all.front().target;
   try {
-    m.success_quality = o.success_quality >= 0 ? o.success_quality : shipped_success_quality(o.config);
+    m.success_quality = o.success_quality >= 0 ? o.success_quality : shipped_success_quality(o.config, m.target);
   } catch (const std::exception& e) {
     return fail(name, kExitUsage, e.what());
   }
@@ -267,6 +321,8 @@ int run_envelope_predict(const EnvelopeOptions& o_in) {
     return fail(name, kExitUsage, error);
   EnvelopeModel m;
   if (!load_envelope_model(o.model, m, error)) return fail(name, kExitUsage, error);
+  if (m.target != RowTarget::Repeat)
+    return fail(name, kExitUsage, o.model + ": a model of LOCALISES pairs (for tnr prune --envelope), not of repeat scans");
   const auto gp = env::GaussianProcess::fit(m.data, m.theta);
   if (!gp) return fail(name, kExitUsage, o.model + ": its covariance is not positive definite");
   mapping::MapReader reader;
@@ -339,9 +395,11 @@ void add_envelope_command(CLI::App& root, CommandList& commands) {
   app->require_subcommand(1);
   CLI::App* data = app->add_subcommand("data", "Training rows from a simulated repeat run (TRAJ.csv + ground truth)");
   data->add_option("--map", o->map, "The map the run localised against")->required();
-  data->add_option("--traj", o->traj, "TRAJ.csv written by tnr repeat")->required();
-  data->add_option("--truth", o->truth, "The repeat pass's groundtruth.csv")->required();
-  data->add_option("--teach-truth", o->teach_truth, "The teach pass's groundtruth.csv")->required();
+  data->add_option("--traj", o->traj, "TRAJ.csv written by tnr repeat");
+  data->add_option("--truth", o->truth, "The repeat pass's groundtruth.csv");
+  data->add_option("--teach-truth", o->teach_truth, "The teach pass's groundtruth.csv");
+  data->add_option("--prune-report", o->prune_report,
+                   "Instead: PAIRS.csv rows from `tnr prune --report` of --map (the dense map), for tnr prune --envelope");
   data->add_option("-o,--out", o->out, "DATA.csv to write")->required();
   data->add_option("--max-error", o->max_error, "A localised scan counts as a success within this of the truth (m)")
       ->check(CLI::Range(0.0, 10.0));

@@ -1,6 +1,6 @@
 // tnr prune DENSE.tnrmap -o PRUNED.tnrmap [--x 1.5 --y 0.75 --theta 0.18 --eps-pos 0.2
 //           --eps-angle 0.09 --samples 25] [--threads N] [--report R.json] [--plot P.png]
-//           [--json] [--config icp.yaml]
+//           [--envelope PAIRS_MODEL.json [--envelope-confidence 0.99]] [--json] [--config icp.yaml]
 // tnr prune DENSE.tnrmap --study NODE [--study-out F.csv] [--repeats 50] [--plot P.png]
 //
 // Seed 000's offline pruner (docs/prune.md): LOCALISES over the localisability graph with the
@@ -12,6 +12,7 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -20,7 +21,10 @@
 
 #include "tnr/cli_support.hpp"
 #include "tnr/config/config_file.hpp"
+#include "tnr/envelope_model.hpp"
+#include "tnr/envelope_rows.hpp"
 #include "tnr/icp_settings.hpp"
+#include "tnr/localisation/envelope/localises_screen.hpp"
 #include "tnr/localisation/prune.hpp"
 #include "tnr/localisation/prune_study.hpp"
 #include "tnr/localisation/voxel_grid.hpp"
@@ -35,7 +39,8 @@ namespace {
 constexpr const char* kName = "prune";
 
 struct PruneOptions {
-  std::string map, out, report, plot, config, study_out;
+  std::string map, out, report, plot, config, study_out, envelope;
+  double envelope_confidence = 0.99;
   double x = 1.5, y = 0.75, theta = 0.18, eps_pos = 0.2, eps_angle = 0.09, min_inlier_ratio = 0;
   int samples = 25, threads = 1, repeats = 50;
   std::uint64_t seed = 1;
@@ -156,6 +161,35 @@ int run_study(const PruneOptions& o, DenseMap& dense, const IcpSettings& setting
   return kExitOk;
 }
 
+// --envelope: the model of LOCALISES pairs and each dense node's inputs to it (its local map's
+// descriptor as the map stores it, the route's curvature there, its distance along the chain),
+// as `tnr envelope data --prune-report` made the training rows.
+struct EnvelopeScreen {
+  std::optional<loc::envelope::GaussianProcess> gp;
+  std::unique_ptr<loc::envelope::LocalisesScreen> screen;
+};
+
+std::string open_screen(const PruneOptions& o, mapping::MapReader& reader, EnvelopeScreen& out) {
+  EnvelopeModel m;
+  std::string error;
+  if (!load_envelope_model(o.envelope, m, error)) return error;
+  if (m.target != RowTarget::Localises)
+    return o.envelope + ": a model of repeat scans (a corridor); --envelope needs one trained on LOCALISES pairs "
+                        "(tnr envelope data --prune-report, then tnr envelope train)";
+  out.gp = loc::envelope::GaussianProcess::fit(m.data, m.theta);
+  if (!out.gp) return o.envelope + ": its covariance is not positive definite";
+  const loc::TaughtPath route(mapping::taught_route(reader), reader.metadata().taught_path_spans);
+  const std::vector<double> along = chain_distances(reader);
+  std::vector<loc::envelope::ScreenNode> nodes;
+  for (std::size_t i = 0; i < reader.nodes().size(); ++i) {
+    EnvelopeRow place;
+    if (!describe_node(reader, route, i, place, error)) return o.map + ": " + error;
+    nodes.push_back({place.appearance_by(m.descriptor), place.curvature_per_m, along[i]});
+  }
+  out.screen = std::make_unique<loc::envelope::LocalisesScreen>(*out.gp, std::move(nodes), m.success_quality, o.envelope_confidence);
+  return {};
+}
+
 int run_prune(PruneOptions& o) {
   IcpSettings settings;
   try {
@@ -185,6 +219,11 @@ int run_prune(PruneOptions& o) {
   pc.threads = o.threads;
   pc.max_reach = o.max_reach;
   pc.reach_search = o.reach_search == "gallop" ? loc::ReachSearch::Gallop : loc::ReachSearch::Linear;
+  EnvelopeScreen screen;
+  if (!o.envelope.empty()) {
+    if (auto e = open_screen(o, dense.reader, screen); !e.empty()) return fail(kName, kExitUsage, e);
+    pc.screen = screen.screen.get();
+  }
   // The workers' references sit near each other: a few dozen clouds cover them.
   loc::NodeCloudCache cache([&](std::size_t i) { return dense.load(i); },
                             std::max<std::size_t>(o.cache, 2 * static_cast<std::size_t>(o.threads) + 2));
@@ -240,6 +279,7 @@ int run_prune(PruneOptions& o) {
     put("seed", std::to_string(pc.localises.seed));
     put("max_reach", std::to_string(pc.max_reach));
     put("reach_search", o.reach_search);
+    if (!o.envelope.empty()) put("envelope", o.envelope + " (confidence " + num(o.envelope_confidence) + ")");
     put("icp_config", file_text(settings.file.string()));
     put("nodes_before", std::to_string(nodes.size()));
     put("kept_ids", ids_text(kept_ids));
@@ -283,6 +323,8 @@ int run_prune(PruneOptions& o) {
     summary["route_length_m"] = loc::route_distances(dense.chain).back();
     summary["pairs_tested"] = r.graph.pairs_run();
     summary["pairs_inferred"] = r.graph.tested.size() - r.graph.pairs_run();
+    summary["pairs_predicted"] = r.graph.pairs_predicted();  // --envelope: decided without ICP
+    if (!o.envelope.empty()) summary["envelope"] = {{"model", o.envelope}, {"confidence", o.envelope_confidence}};
     summary["graph_edges"] = edges.size();
     summary["kept_ids"] = kept_ids;
     summary["threads"] = pc.threads;
@@ -304,7 +346,8 @@ int run_prune(PruneOptions& o) {
                          {"max_e_r", p.verdict.max_e_r},
                          {"min_inlier_ratio", p.verdict.min_inlier_ratio},
                          {"icp_calls", p.verdict.icp_calls},
-                         {"inferred", p.inferred}});
+                         {"inferred", p.inferred},
+                         {"predicted", p.verdict.predicted}});
       rep["pairs"] = std::move(pairs);
       nlohmann::json gedges = nlohmann::json::array();
       for (const auto& [k, l] : edges) gedges.push_back({nodes[k].id, nodes[l].id});
@@ -369,6 +412,11 @@ void add_prune_command(CLI::App& root, CommandList& commands) {
                   "linear: l = k+1, k+2, ... to the first failure (the seed's); gallop: k+1, k+2, k+4, ... then bisect "
                   "(assumes localisability is monotone along the route; O(log reach) LOCALISES per node)")
       ->check(CLI::IsMember({"linear", "gallop"}));
+  app->add_option("--envelope", o->envelope,
+                  "MODEL.json of LOCALISES pairs (seed 001's GP): pairs it predicts with confidence run no ICP");
+  app->add_option("--envelope-confidence", o->envelope_confidence,
+                  "--envelope: a pair is decided without ICP when P(it localises) is at least this, or at most 1 - this")
+      ->check(CLI::Range(0.5, 0.999999))->capture_default_str();
   app->add_option("--cache", o->cache, "Local maps held in memory at most");
   app->add_option("--report", o->report, "Write the whole localisability graph as JSON");
   app->add_option("--plot", o->plot, "Write a PNG: the route with kept and dropped nodes (with --study: Fig. 6)");

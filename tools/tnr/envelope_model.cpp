@@ -18,6 +18,7 @@ bool save_envelope_model(const std::filesystem::path& file, const EnvelopeModel&
   }
   const nlohmann::json j = {{"format", "tnr-envelope-model"},
                             {"version", 1},
+                            {"target", to_string(m.target)},
                             {"descriptor", std::string(loc::envelope::to_string(m.descriptor))},
                             {"theta", {{"l_a", m.theta.l_a}, {"l_d", m.theta.l_d}, {"l_c", m.theta.l_c},
                                        {"sigma_f", m.theta.sigma_f}, {"sigma_n", m.theta.sigma_n}}},
@@ -37,6 +38,9 @@ bool load_envelope_model(const std::filesystem::path& file, EnvelopeModel& m, st
   try {
     j = nlohmann::json::parse(in);
     if (j.value("format", "") != "tnr-envelope-model") return error = f + ": not a tnr envelope model (format)", false;
+    const std::string target = j.value("target", "repeat");  // absent: written before pair models existed
+    if (target != "repeat" && target != "localises") return error = f + ": target: \"repeat\" or \"localises\", not \"" + target + "\"", false;
+    m.target = target == "repeat" ? RowTarget::Repeat : RowTarget::Localises;
     const auto d = loc::envelope::descriptor_from_string(j.at("descriptor").get<std::string>());
     if (!d) return error = f + ": descriptor: unknown \"" + j.at("descriptor").get<std::string>() + "\"", false;
     m.descriptor = *d;

@@ -8,10 +8,12 @@
 #include "tnr/localisation/envelope/appearance.hpp"
 #include "tnr/localisation/envelope/corridor.hpp"
 #include "tnr/localisation/envelope/gaussian_process.hpp"
+#include "tnr/envelope_rows.hpp"
 
 namespace tnr::tools {
 
 struct EnvelopeModel {
+  RowTarget target = RowTarget::Repeat;  // what it predicts: repeat scans (a corridor) or LOCALISES pairs (prune)
   loc::envelope::Descriptor descriptor = loc::envelope::Descriptor::ClassHistogram;
   loc::envelope::Theta theta;
   double log_likelihood = 0;

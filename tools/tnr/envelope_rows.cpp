@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 
 #include "tnr/atomic_file.hpp"
 #include "tnr/text_fields.hpp"
@@ -13,10 +14,11 @@ namespace {
 using loc::envelope::Descriptor;
 using loc::envelope::kDescriptors;
 constexpr const char* kFixed = "t,node,offset_m,curvature_per_m,quality,success,position_error_m";
+constexpr const char* kPairFixed = "l,k,distance_m,curvature_per_m,quality,localises,max_e_t_m";
 constexpr std::size_t kFixedColumns = 7;
 
-std::string header() {
-  std::string h = kFixed;
+std::string header(RowTarget target) {
+  std::string h = target == RowTarget::Repeat ? kFixed : kPairFixed;
   for (const Descriptor d : kDescriptors)
     for (std::size_t i = 0; i < loc::envelope::descriptor_size(d); ++i)
       h.append(1, ',').append(loc::envelope::to_string(d)).append(1, '_').append(std::to_string(i));  // not "," + ...: GCC 12's -Wrestrict false positive
@@ -25,8 +27,13 @@ std::string header() {
 
 }  // namespace
 
+const char* to_string(RowTarget t) noexcept { return t == RowTarget::Repeat ? "repeat" : "localises"; }
+
 bool write_envelope_rows(const std::string& file, const std::vector<EnvelopeRow>& rows, std::string& error) {
-  std::string text = header() + "\n";
+  const RowTarget target = rows.empty() ? RowTarget::Repeat : rows.front().target;
+  for (const EnvelopeRow& r : rows)
+    if (r.target != target) return error = file + ": repeat rows and LOCALISES rows cannot share a file", false;
+  std::string text = header(target) + "\n";
   char buf[64];
   for (const EnvelopeRow& r : rows) {
     std::snprintf(buf, sizeof buf, "%.6f,%u,%.5f,%.6f,%.5f,%d,%.5f", r.t, r.node, r.offset_m, r.curvature_per_m, r.quality,
@@ -47,7 +54,12 @@ bool read_envelope_rows(const std::string& file, std::vector<EnvelopeRow>& rows,
   if (!in) return error = "cannot read " + file, false;
   std::string line;
   std::getline(in, line);
-  if (line != header()) return error = file + ": not an envelope DATA.csv (its header differs from `tnr envelope data`'s)", false;
+  RowTarget target = RowTarget::Repeat;
+  if (line == header(RowTarget::Localises)) target = RowTarget::Localises;
+  else if (line != header(RowTarget::Repeat))
+    return error = file + ": not an envelope DATA.csv or PAIRS.csv (its header differs from `tnr envelope data`'s)", false;
+  if (!rows.empty() && rows.front().target != target)
+    return error = file + ": " + to_string(target) + " rows, after " + to_string(rows.front().target) + " rows from another file", false;
   const std::size_t before = rows.size();
   std::size_t expected = kFixedColumns;
   for (const Descriptor d : kDescriptors) expected += loc::envelope::descriptor_size(d);
@@ -63,6 +75,7 @@ bool read_envelope_rows(const std::string& file, std::vector<EnvelopeRow>& rows,
       return error = file + ":" + std::to_string(row_number) + ": " + std::to_string(v.size()) + " columns, not " +
                      std::to_string(expected), false;
     EnvelopeRow r;
+    r.target = target;
     r.t = v[0];
     r.node = static_cast<std::uint32_t>(v[1]);
     r.offset_m = v[2], r.curvature_per_m = v[3], r.quality = v[4], r.success = v[5] != 0, r.position_error_m = v[6];
@@ -92,6 +105,35 @@ loc::envelope::TrainingSet training_set(const std::vector<EnvelopeRow>& rows, De
     s.y(row) = rows[i].quality;
   }
   return s;
+}
+
+}  // namespace tnr::tools
+
+namespace tnr::tools {
+
+bool describe_node(mapping::MapReader& reader, const loc::TaughtPath& route, std::size_t index, EnvelopeRow& place,
+                   std::string& error) {
+  const mapping::NodeInfo& info = reader.nodes()[index];
+  mapping::MapNode node;
+  if (const mapping::MapStatus st = reader.load_node(info.id, node); !st) return error = st.error, false;
+  for (const Descriptor d : kDescriptors) place.appearance[static_cast<std::size_t>(d)] = loc::envelope::describe(node.local_map, d);
+  const Eigen::Vector2d at = info.pose.translation().head<2>();
+  const std::size_t span = route.span_count() == reader.nodes().size() ? index : 0;
+  const double s = route.locate_in_span(at, route.locate(at).along_track, span).along_track;
+  place.curvature_per_m = route.direction_at(s, span, 1.0).curvature_per_m;
+  return true;
+}
+
+std::vector<double> chain_distances(const mapping::MapReader& reader) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, double> length;
+  for (const mapping::MapEdge& e : reader.edges()) length[{e.from, e.to}] = e.T_from_to.translation().norm();
+  const auto& n = reader.nodes();
+  std::vector<double> d(n.size(), 0.0);
+  for (std::size_t i = 1; i < n.size(); ++i) {
+    const auto it = length.find({n[i - 1].id, n[i].id});
+    d[i] = d[i - 1] + (it != length.end() ? it->second : (n[i].pose.translation() - n[i - 1].pose.translation()).norm());
+  }
+  return d;
 }
 
 }  // namespace tnr::tools

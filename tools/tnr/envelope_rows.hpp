@@ -11,10 +11,20 @@
 
 #include "tnr/localisation/envelope/appearance.hpp"
 #include "tnr/localisation/envelope/gaussian_process.hpp"
+#include "tnr/localisation/taught_path.hpp"
+#include "tnr/mapping/map_store.hpp"
 
 namespace tnr::tools {
 
+// What the rows measure: repeat scans against their node (DATA.csv, the envelope proper), or
+// LOCALISES pairs of a pruned map's graph (PAIRS.csv: `tnr prune --envelope`'s screen), where
+// `offset_m` is the distance along the route from k to l, `quality` 1 when it localised and 0
+// when not (`success` the same), `t` the id of l and `position_error_m` its max e_t.
+enum class RowTarget : std::uint8_t { Repeat, Localises };
+const char* to_string(RowTarget t) noexcept;  // "repeat", "localises" (MODEL.json's "target")
+
 struct EnvelopeRow {
+  RowTarget target = RowTarget::Repeat;
   double t = 0;
   std::uint32_t node = 0;
   double offset_m = 0;          // d: true, signed, positive left
@@ -35,5 +45,12 @@ bool read_envelope_rows(const std::string& file, std::vector<EnvelopeRow>& rows,
 
 // The GP's inputs x = [a, d, c] (eq. 1) and outputs y of these rows, with descriptor `d`.
 loc::envelope::TrainingSet training_set(const std::vector<EnvelopeRow>& rows, loc::envelope::Descriptor d);
+
+// What a row takes from its node: the appearance by every descriptor (of the local map as the
+// map stores it) and the taught path's curvature there (over 2 m of path).
+bool describe_node(mapping::MapReader& reader, const loc::TaughtPath& route, std::size_t index, EnvelopeRow& place,
+                   std::string& error);
+// The distance along the chain of consecutive edges from the first node to each node.
+std::vector<double> chain_distances(const mapping::MapReader& reader);
 
 }  // namespace tnr::tools

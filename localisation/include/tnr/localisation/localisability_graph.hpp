@@ -29,6 +29,7 @@ struct PairVerdict {
   // when no sample passed (or the pair was inferred, or a fake tester did not say).
   Eigen::Vector3d t_icp = Eigen::Vector3d::Zero();
   bool has_t_icp = false;
+  bool predicted = false;  // not tested: a PairScreen predicted it with confidence (no ICP ran)
 };
 
 struct TestedPair {
@@ -81,7 +82,8 @@ struct LocalisabilityGraph {
   bool cancelled = false;
 
   std::size_t icp_calls() const noexcept;
-  std::size_t pairs_run() const noexcept;  // tested, not inferred
+  std::size_t pairs_run() const noexcept;  // tested, not inferred (a predicted pair counts: it was decided)
+  std::size_t pairs_predicted() const noexcept;  // decided by a PairScreen, without ICP
   // The graph's edges: every consecutive pair plus every successful non-consecutive one.
   std::vector<std::pair<std::size_t, std::size_t>> edges() const;
 };

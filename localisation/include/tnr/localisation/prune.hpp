@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <span>
 #include <stop_token>
 #include <vector>
@@ -20,6 +21,15 @@
 
 namespace tnr::loc {
 
+// Decides some LOCALISES pairs without ICP (the envelope's GP, seed 001, trained on other
+// maps' pairs: envelope/localises_screen.hpp). Called from every worker: const and thread-safe.
+class PairScreen {
+ public:
+  virtual ~PairScreen() = default;
+  // A verdict (`predicted` set, no ICP calls) when confident; empty: run LOCALISES.
+  virtual std::optional<PairVerdict> predict(std::size_t k, std::size_t l) const = 0;
+};
+
 struct PruneConfig {
   IcpConfig icp;
   // x, y, theta, eps_pos, eps_angle, samples (P), seed. Its `threads` is ignored: the pruner
@@ -31,6 +41,9 @@ struct PruneConfig {
   // Stop a pair at its first failed disturbance: eq. (8) is a conjunction, so the verdict is the
   // same and a failing pair costs fewer ICPs; its max e_t / e_r then cover the samples that ran.
   bool stop_at_first_failed_sample = true;
+  // Optional (must outlive prune()): pairs it is confident about are not tested; a reference
+  // whose pairs it all decides never builds its ICP target.
+  const PairScreen* screen = nullptr;
 };
 
 // LOCALISES(n_k, n_l) by ICP: k's IcpTarget built once per reference and reused over its l.
@@ -49,6 +62,21 @@ class LocalisesPairTester final : public PairTester {
   std::uint64_t seed_;
   std::size_t k_ = 0;
   bool target_ready_ = false;
+};
+
+// A LocalisesPairTester behind a PairScreen: the reference is built on the first pair the
+// screen leaves to ICP.
+class ScreenedPairTester final : public PairTester {
+ public:
+  ScreenedPairTester(std::span<const RelativeEdge> dense, CloudSource clouds, const PruneConfig& config);
+  void set_reference(std::size_t k) override;
+  PairVerdict test(std::size_t l) override;
+
+ private:
+  LocalisesPairTester inner_;
+  const PairScreen& screen_;
+  std::size_t k_ = 0;
+  bool reference_built_ = false;
 };
 
 // The seed of node k's reference sub-sampling (so a reference is the same whichever worker
