@@ -18,7 +18,7 @@ install(TARGETS tnr RUNTIME DESTINATION bin)
 
 # The shipped configuration, every file the commands can ask for (tools/tnr/config_dir.hpp
 # looks for them in /etc/tnr), and the services' sources. All conffiles (Packaging.cmake).
-file(GLOB TNR_SHIPPED_CONFIG CONFIGURE_DEPENDS "${TNR_CONFIG_DIR}/*.yaml")
+file(GLOB TNR_SHIPPED_CONFIG CONFIGURE_DEPENDS "${TNR_CONFIG_DIR}/*.yaml" "${TNR_CONFIG_DIR}/*.json")
 file(GLOB TNR_SHIPPED_WORLDS CONFIGURE_DEPENDS "${TNR_CONFIG_DIR}/worlds/*.yaml")
 install(FILES ${TNR_SHIPPED_CONFIG} "${TNR_PACKAGING_DIR}/tnr.env" DESTINATION "${TNR_SYSTEM_CONFIG_DIR}")
 install(FILES ${TNR_SHIPPED_WORLDS} DESTINATION "${TNR_SYSTEM_CONFIG_DIR}/worlds")

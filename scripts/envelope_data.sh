@@ -4,7 +4,7 @@
 # ones, each starting on the taught path and reaching its offset 5 m along (5 m per metre past
 # 1 m; `--offset-ramp`: a pass that starts more than 0.75 m off never acquires, by rule), localised by `tnr repeat` and turned into
 # training rows by `tnr envelope data`. OFFSETS="..." replaces the list.
-#   scripts/envelope_data.sh [OUT_DIR] [ROUTE ...]     ROUTE = WORLD:SEED (default forest:1 forest:2 hallway:1 terrace:1)
+#   scripts/envelope_data.sh [OUT_DIR] [ROUTE ...]     ROUTE = WORLD:SEED (default forest:1 forest:2 hallway:1 terrace:1 underpass:1)
 # Writes OUT_DIR/WORLD-SEED/data_OFFSET.csv. Reuses what a previous run left.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -12,7 +12,7 @@ export TNR_CONFIG_DIR="${TNR_CONFIG_DIR:-$PWD/config}"
 out=${1:-/tmp/tnr-envelope}
 shift || true
 routes=("$@")
-((${#routes[@]})) || routes=(forest:1 forest:2 hallway:1 terrace:1)
+((${#routes[@]})) || routes=(forest:1 forest:2 hallway:1 terrace:1 underpass:1)
 tnr=${TNR:-build/tools/tnr}
 # The seed's seven offsets, then four wider ones: a LiDAR localises well past 1 m (the forest
 # still succeeds on ~90 % of its scans there), so the edge of its envelope lies beyond the

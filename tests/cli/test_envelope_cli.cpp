@@ -164,6 +164,15 @@ TEST(EnvelopeCli, DataRowsFromASimulatedRepeatThatMovesOutToHalfAMetreTrainAMode
   EXPECT_GE(ij["corridors"]["left_mean_m"].get<double>(), 0.3);  // it localised out to 0.5 m left
   EXPECT_EQ(ij["nodes"], nodes);  // the nodes themselves untouched
   EXPECT_FALSE(nlohmann::json::parse(run_tnr("inspect " + q(d / "map.tnrmap") + " --json").out).contains("corridors"));
+
+  // Without --model: the shipped one (config/envelope_model.json, trained on five simulated worlds).
+  const auto shipped = run_tnr("envelope predict --map " + q(d / "map.tnrmap") + " -o " + q(d / "env2.csv") + " --json");
+  ASSERT_EQ(shipped.exit_code, 0) << shipped.err;
+  const auto sj = nlohmann::json::parse(shipped.out);
+  EXPECT_NE(sj["model"].get<std::string>().find("envelope_model.json"), std::string::npos);
+  EXPECT_EQ(sj["nodes"], nodes);
+  EXPECT_EQ(sj["offsets"], 41);  // teach_repeat.yaml envelope: -1 to 1 m by 0.05
+  EXPECT_GT(sj["nodes_on_path"].get<std::size_t>(), nodes * 9 / 10);  // the hallway localises on its path
 }
 
 TEST(EnvelopeCli, PruneSkipsTheLocalisesPairsAModelOfPairsIsSureOfAndRunsTheRest) {

@@ -96,17 +96,17 @@ TEST_F(Package, DependsOnTheLibrariesTnrLinksAndOnAdduser) {
     EXPECT_NE(depends.find(package), std::string::npos) << package << " not in Depends: " << depends;
 }
 
-TEST_F(Package, EveryFileInEtcIsAConffileAndEveryShippedYamlIsThere) {
+TEST_F(Package, EveryFileInEtcIsAConffileAndEveryShippedYamlAndModelIsThere) {
   std::set<std::string> in_etc;
   for (const std::string& f : b().files)
     if (f.rfind("./etc/", 0) == 0 && f.back() != '/') in_etc.insert(f.substr(1));
   const std::set<std::string> conffiles = lines_of(tnr::test::read_text(b().control / "conffiles"));
   EXPECT_EQ(conffiles, in_etc);
-  // All of config/*.yaml and config/worlds/*.yaml, and the services' sources.
+  // All of config/*.yaml, the envelope model (config/*.json) and config/worlds/*.yaml, and the services' sources.
   std::set<std::string> expected{"/etc/tnr/tnr.env"};
   for (const char* sub : {"", "worlds"})
     for (const auto& e : fs::directory_iterator(fs::path(tnr::test::config_dir()) / sub))
-      if (e.path().extension() == ".yaml")
+      if (e.path().extension() == ".yaml" || e.path().extension() == ".json")
         expected.insert((fs::path("/etc/tnr") / sub / e.path().filename()).lexically_normal().string());
   EXPECT_EQ(in_etc, expected);
   EXPECT_GE(expected.size(), 13u);  // 7 files, 5 worlds, tnr.env

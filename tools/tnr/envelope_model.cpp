@@ -27,7 +27,7 @@ bool save_envelope_model(const std::filesystem::path& file, const EnvelopeModel&
                             {"n", m.data.X.rows()},
                             {"X", rows},
                             {"y", std::vector<double>(m.data.y.data(), m.data.y.data() + m.data.y.size())}};
-  return write_file_atomically(file, j.dump(1) + "\n", error);
+  return write_file_atomically(file, j.dump() + "\n", error);  // compact: the rows are most of it
 }
 
 bool load_envelope_model(const std::filesystem::path& file, EnvelopeModel& m, std::string& error) {
