@@ -41,6 +41,14 @@ add_library(tnr_envelope STATIC
 target_include_directories(tnr_envelope PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tnr_envelope PUBLIC tnr_features Eigen3::Eigen PRIVATE Ceres::ceres)
 
+# Loop closing (seed 002, Section 5): loop detection by ICP, the network of poses by Ceres.
+add_library(tnr_loop_closing STATIC
+  src/loop_closing/loop_closer.cpp
+  src/loop_closing/pose_graph.cpp
+)
+target_include_directories(tnr_loop_closing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tnr_loop_closing PUBLIC tnr_icp Eigen3::Eigen PRIVATE Ceres::ceres)
+
 add_library(tnr_localisation INTERFACE)
 add_library(tnr::localisation ALIAS tnr_localisation)
-target_link_libraries(tnr_localisation INTERFACE tnr_icp tnr_teach_repeat tnr_envelope tnr::mapping tnr::firmware_iface)
+target_link_libraries(tnr_localisation INTERFACE tnr_icp tnr_teach_repeat tnr_envelope tnr_loop_closing tnr::mapping tnr::firmware_iface)

@@ -23,6 +23,10 @@ TNR_SANITIZE_FLAGS=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITH
 #    the status socket and sd_notify in StatusServer.*, ServiceNotifier.* (the network-namespace
 #    drive RepeatDriveCli.TheSameDrive... is a closed-loop run too, and StatusCli.* simulates,
 #    teaches and replays a pass: 140 s under ASan against 15 s in release);
+#  - the screened prune through the CLI (174 s under ASan: two prunes, a teach and a training)
+#    and the loop world's teach + loop closing (an 85 m pass): the screen and the screened
+#    tester run in LocalisesScreen.*, the pose graph and the loop candidates in PoseGraph.* and
+#    LoopCandidates.*, a refused map in LoopCloseCli.AMapThatIsNot...;
 #  - the Debian package's checks Package.* (tests/package/): they pack and lint the release
 #    build's binary, which a sanitized tnr is not; the config lookup and the units still run.
-TNR_SANITIZE_SKIP='^(Package\.|TeachRepeat\.|PruneSim\.HallwayKeepsAFractionBelowTheForest$|PruneSim\.DeterministicAndThreadCountIndependent$|Cli\.DemoTeachesPrunesAndRepeatsASimulatedRoute$|ClosedLoop\.|RepeatDriveCli\.(CtrlC|TheSameDrive)|StatusCli\.|TeachRepeatCli\.PrunedMapStillLocalisesTheRepeatAtItsOffset$)'
+TNR_SANITIZE_SKIP='^(Package\.|TeachRepeat\.|PruneSim\.HallwayKeepsAFractionBelowTheForest$|PruneSim\.DeterministicAndThreadCountIndependent$|Cli\.DemoTeachesPrunesAndRepeatsASimulatedRoute$|ClosedLoop\.|RepeatDriveCli\.(CtrlC|TheSameDrive)|StatusCli\.|TeachRepeatCli\.PrunedMapStillLocalisesTheRepeatAtItsOffset$|EnvelopeCli\.PruneSkips|LoopCloseCli\.ATeachPass)'

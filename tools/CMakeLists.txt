@@ -66,6 +66,7 @@ add_executable(tnr
   tnr/cmd_eval.cpp
   tnr/cmd_status.cpp
   tnr/cmd_envelope.cpp
+  tnr/cmd_loopclose.cpp
 )
 target_include_directories(tnr PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Four batches: both cores busy, CLI11 and nlohmann parsed 4 times instead of 19 (cmd_demo.cpp,

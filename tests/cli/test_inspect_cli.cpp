@@ -1,8 +1,10 @@
-// `tnr inspect MAP [--json]`: the figures match the map written, a corrupt map exits 2 with
-// its reason on one line.
+// `tnr inspect MAP [--json] [--nodes NODES.csv]`: the figures match the map written, the nodes'
+// poses come out as written, a corrupt map exits 2 with its reason on one line.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "../unit/map_store_fixtures.hpp"
 #include "test_support.hpp"
@@ -93,4 +95,40 @@ TEST(InspectCli, CorruptMapExitsTwoWithTheReason) {
   EXPECT_EQ(r.exit_code, 2);
   r = tnr::test::run_tnr("inspect");
   EXPECT_EQ(r.exit_code, 2);
+}
+
+TEST(InspectCli, NodesCsvHasEachNodesTimeAndPoseAsGroundTruthWritesThem) {
+  tnr::test::TempDir dir;
+  TopometricMap m = three_edge_map();
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(-0.2, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(1.25, -2.5, 0.75);
+  m.nodes[2].pose = T;
+  m.nodes[2].time_s = 1767225612.123456789;
+  ASSERT_TRUE(write_map(dir / "m.tnrmap", m).ok());
+  const auto r = tnr::test::run_tnr("inspect " + (dir / "m.tnrmap").string() + " --nodes " + (dir / "nodes.csv").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream in(tnr::test::read_text(dir / "nodes.csv"));
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line, "id,t,x,y,z,roll,pitch,yaw");
+  std::vector<std::string> rows;
+  while (std::getline(in, line)) rows.push_back(line);
+  ASSERT_EQ(rows.size(), 4u);
+  std::vector<double> v;
+  std::istringstream f(rows[2]);
+  for (std::string cell; std::getline(f, cell, ',');) v.push_back(std::stod(cell));
+  ASSERT_EQ(v.size(), 8u);
+  EXPECT_EQ(v[0], m.nodes[2].id);
+  EXPECT_NEAR(v[1], 1767225612.123456789, 1e-6);  // the record clock, to the microsecond at least
+  EXPECT_NEAR(v[2], 1.25, 1e-6);
+  EXPECT_NEAR(v[3], -2.5, 1e-6);
+  EXPECT_NEAR(v[4], 0.75, 1e-6);
+  EXPECT_NEAR(v[5], -0.2, 1e-6);  // roll, pitch, yaw: R = Rz(yaw) Ry(pitch) Rx(roll)
+  EXPECT_NEAR(v[6], 0.1, 1e-6);
+  EXPECT_NEAR(v[7], 0.3, 1e-6);
+  const auto bad = tnr::test::run_tnr("inspect " + (dir / "m.tnrmap").string() + " --nodes " + (dir / "no/such/dir/n.csv").string());
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("n.csv"), std::string::npos) << bad.err;
 }

@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <Eigen/Geometry>
 #include <sstream>
 #include <nlohmann/json.hpp>
 
@@ -53,6 +55,56 @@ TEST_F(TeachRepeatCli, TeachWritesADenseMapThatInspectDescribes) {
   EXPECT_GE(j["spacing_min_m"].get<double>(), 0.2 - 1e-9);  // config: a node every 0.2 m
   EXPECT_LT(j["spacing_max_m"].get<double>(), 0.35);
   EXPECT_LT(j["bytes_per_node"].get<double>(), 1e6 / 4);  // seed 000: ~1 MB per node
+
+  // --nodes: each node's T_map_sensor at its scan time, comparable with the truth: relative to
+  // the first node, every node is where the simulated lidar was (base truth x extrinsic).
+  ASSERT_EQ(run_tnr("inspect " + d() + "/dense.tnrmap --nodes " + d() + "/nodes.csv").exit_code, 0);
+  const auto rows = [](const std::string& file) {
+    std::vector<std::vector<double>> out;
+    std::istringstream in(tnr::test::read_text(file));
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      std::vector<double> v;
+      std::istringstream f(line);
+      for (std::string cell; std::getline(f, cell, ',');) v.push_back(std::stod(cell));
+      out.push_back(v);
+    }
+    return out;
+  };
+  const auto pose = [](double x, double y, double z, double roll, double pitch, double yaw) {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                  Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX())).toRotationMatrix();
+    T.translation() = Eigen::Vector3d(x, y, z);
+    return T;
+  };
+  EXPECT_EQ(tnr::test::read_text(d() + "/nodes.csv").substr(0, 26), "id,t,x,y,z,roll,pitch,yaw\n");
+  const auto nodes = rows(d() + "/nodes.csv"), truth = rows(d() + "/teach/groundtruth.csv");
+  ASSERT_EQ(nodes.size(), t["nodes"].get<std::size_t>());
+  const auto ext = json_of({0, tnr::test::read_text(d() + "/teach/meta.json"), ""})["lidar_extrinsic"].get<std::vector<double>>();
+  const Eigen::Isometry3d T_base_sensor = pose(ext[0], ext[1], ext[2], ext[3], ext[4], ext[5]);
+  const auto true_sensor = [&](double t_s) {
+    const auto it = std::min_element(truth.begin(), truth.end(), [&](const auto& a, const auto& b) {
+      return std::abs(a[0] - t_s) < std::abs(b[0] - t_s);
+    });
+    return pose((*it)[1], (*it)[2], (*it)[3], (*it)[4], (*it)[5], (*it)[6]) * T_base_sensor;
+  };
+  const auto map_pose = [&](const std::vector<double>& n) { return pose(n[2], n[3], n[4], n[5], n[6], n[7]); };
+  double worst_m = 0, worst_rad = 0;
+  for (const auto& n : nodes) {
+    const Eigen::Isometry3d m = map_pose(nodes[0]).inverse() * map_pose(n);
+    const Eigen::Isometry3d g = true_sensor(nodes[0][1]).inverse() * true_sensor(n[1]);
+    worst_m = std::max(worst_m, (m.translation() - g.translation()).norm());
+    worst_rad = std::max(worst_rad, Eigen::AngleAxisd(m.linear().transpose() * g.linear()).angle());
+  }
+  std::printf("nodes against the truth: worst %.3f m, %.4f rad over %zu nodes\n", worst_m, worst_rad, nodes.size());
+  // Measured 0.122 m and 0.88 deg over the 32 nodes: the teach chain's own drift in a hallway
+  // (it slides along the walls). A wrong time base or angle convention is metres and radians off.
+  EXPECT_LT(worst_m, 0.2);
+  EXPECT_LT(worst_rad, 1.5 * M_PI / 180);
+  EXPECT_GE(nodes.front()[1], truth.front()[0]);  // node times on the capture's record clock
+  EXPECT_LE(nodes.back()[1], truth.back()[0]);
 }
 
 TEST_F(TeachRepeatCli, PrunedMapStillLocalisesTheRepeatAtItsOffset) {

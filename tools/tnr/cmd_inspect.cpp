@@ -1,22 +1,39 @@
-// tnr inspect MAP [--json]
+// tnr inspect MAP [--json] [--nodes NODES.csv]
 // What a *.tnrmap holds: nodes, edges, route length and node spacing (from the edges), file
-// size and bytes per node, metadata. Every node blob is read and its checksum verified, so a
+// size and bytes per node, metadata, the envelope's corridors. --nodes writes each node's
+// id, scan time and pose T_map_sensor (x, y, z, roll, pitch, yaw as groundtruth.csv has them). Every node blob is read and its checksum verified, so a
 // clean inspect means the whole map loads; a corrupt map exits 2 with the reason.
+#include <cstdio>
 #include <iostream>
 #include <memory>
 
 #include <nlohmann/json.hpp>
 
+#include "tnr/atomic_file.hpp"
 #include "tnr/cli_support.hpp"
+#include "tnr/rpy.hpp"
 #include "tnr/mapping/map_store.hpp"
 
 namespace tnr::tools {
 namespace {
 
 struct InspectOptions {
-  std::string map;
+  std::string map, nodes_csv;
   bool json = false;
 };
+
+// NODES.csv: id,t,x,y,z,roll,pitch,yaw (m, rad; %.9f: the record clock's nanoseconds).
+std::string nodes_csv(const mapping::MapReader& reader) {
+  std::string s = "id,t,x,y,z,roll,pitch,yaw\n";
+  char line[256];
+  for (const mapping::NodeInfo& n : reader.nodes()) {
+    const Eigen::Vector3d p = n.pose.translation(), a = rpy_of(n.pose.linear());
+    std::snprintf(line, sizeof line, "%u,%.9f,%.6f,%.6f,%.6f,%.7f,%.7f,%.7f\n", n.id, n.time_s, p.x(), p.y(), p.z(), a.x(),
+                  a.y(), a.z());
+    s.append(line);
+  }
+  return s;
+}
 
 // Long text values (configuration files) are summarised in the text output.
 std::string brief(const std::string& v) {
@@ -41,6 +58,8 @@ int run_inspect(const InspectOptions& o) {
   const std::size_t nodes = reader.nodes().size();
   const double per_node = nodes ? static_cast<double>(reader.file_bytes()) / static_cast<double>(nodes) : 0.0;
   const auto kv = reader.metadata().to_key_values();
+  if (std::string error; !o.nodes_csv.empty() && !write_file_atomically(o.nodes_csv, nodes_csv(reader), error))
+    return fail(name, kExitRuntime, error);
   const auto& corridors = reader.metadata().corridors;
   double left_min = 1e300, right_min = 1e300, left_mean = 0, right_mean = 0;
   for (const auto& c : corridors) {
@@ -104,6 +123,7 @@ void add_inspect_command(CLI::App& root, CommandList& commands) {
   CLI::App* app = root.add_subcommand("inspect", "Describe and verify a topometric map (*.tnrmap)");
   app->add_option("map", o->map, "The map file")->required();
   app->add_flag("--json", o->json, "Print one JSON object on stdout");
+  app->add_option("--nodes", o->nodes_csv, "Write NODES.csv: id,t,x,y,z,roll,pitch,yaw (T_map_sensor of each node)");
   commands.push_back({app, [o] { return run_inspect(*o); }});
 }
 

@@ -12,6 +12,7 @@
 
 #include "tnr/base_settings.hpp"
 #include "tnr/cli_support.hpp"
+#include "tnr/rpy.hpp"
 #include "tnr/config/config_file.hpp"
 #include "tnr/lidar_settings.hpp"
 #include "tnr/map_sources.hpp"
@@ -33,11 +34,6 @@ struct RepeatOptions {
   int laps = 1;
 };
 
-// Roll, pitch, yaw (x-y-z fixed axes, R = Rz(yaw) Ry(pitch) Rx(roll)).
-Eigen::Vector3d rpy_of(const Eigen::Matrix3d& R) {
-  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
-  return {std::atan2(R(2, 1), R(2, 2)), pitch, std::atan2(R(1, 0), R(0, 0))};
-}
 
 }  // namespace
 
