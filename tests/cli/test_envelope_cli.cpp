@@ -9,7 +9,9 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "../unit/map_store_fixtures.hpp"
 #include "test_support.hpp"
+#include "tnr/mapping/map_store.hpp"
 #include "tnr/envelope_model.hpp"
 #include "tnr/envelope_rows.hpp"
 #include "tnr/text_fields.hpp"
@@ -242,6 +244,55 @@ TEST(EnvelopeCli, PruneSkipsTheLocalisesPairsAModelOfPairsIsSureOfAndRunsTheRest
   EXPECT_EQ(wrong2.exit_code, 2);
   EXPECT_NE(wrong2.err.find("repeat scans"), std::string::npos) << wrong2.err;
   EXPECT_FALSE(std::filesystem::exists(d / "x.tnrmap"));
+}
+
+TEST(EnvelopeCli, PredictOnASmallMapGivesEachNodeTheCorridorItsModelSays) {
+  // Ten nodes like a teach pass's; noisy rows of their own appearance whose quality holds to
+  // 0.6 m left and 0.3 m right of the path: the corridor predicted at P >= 0.9 lies inside that.
+  TempDir dir;
+  const auto d = dir.path();
+  const tnr::mapping::TopometricMap map = tnr::test::make_map(10, 2000);
+  ASSERT_TRUE(tnr::mapping::write_map(d / "map.tnrmap", map).ok());
+  std::vector<EnvelopeRow> rows;
+  std::string error;
+  {
+    tnr::mapping::MapReader reader;
+    ASSERT_TRUE(reader.open(d / "map.tnrmap").ok());
+    const tnr::loc::TaughtPath route(tnr::mapping::taught_route(reader));
+    for (std::size_t i = 0; i < reader.nodes().size(); ++i) {
+      EnvelopeRow place;  // a and c as `envelope data` and `predict` take them from the map
+      ASSERT_TRUE(tnr::tools::describe_node(reader, route, i, place, error)) << error;
+      std::mt19937 rng(static_cast<unsigned>(i));
+      std::uniform_real_distribution<double> offset(-1.2, 1.2);
+      std::normal_distribution<double> noise(0, 0.02);
+      for (int k = 0; k < 30; ++k) {
+        EnvelopeRow r = place;
+        r.node = reader.nodes()[i].id;
+        r.offset_m = offset(rng);
+        r.quality = (r.offset_m <= 0.6 && r.offset_m >= -0.3 ? 0.97 : 0.4) + noise(rng);
+        r.success = r.quality >= 0.8;
+        rows.push_back(r);
+      }
+    }
+  }
+  ASSERT_TRUE(tnr::tools::write_envelope_rows((d / "rows.csv").string(), rows, error)) << error;
+  const auto tr = run_tnr("envelope train --data " + q(d / "rows.csv") + " -o " + q(d / "m.json") + " --restarts 2");
+  ASSERT_EQ(tr.exit_code, 0) << tr.err;
+  const auto p = run_tnr("envelope predict --model " + q(d / "m.json") + " --map " + q(d / "map.tnrmap") + " -o " +
+                         q(d / "env.csv") + " --png " + q(d / "env.png") + " --write-map " + q(d / "map.tnrmap") + " --json");
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  EXPECT_EQ(nlohmann::json::parse(p.out)["nodes_on_path"], 10) << p.out;
+  tnr::mapping::MapReader reader;  // --write-map onto --map itself: replaced atomically, whole
+  ASSERT_TRUE(reader.open(d / "map.tnrmap").ok());
+  ASSERT_EQ(reader.metadata().corridors.size(), 10u);
+  for (const auto& c : reader.metadata().corridors) {
+    EXPECT_GE(c.left_m, 0.4);
+    EXPECT_LE(c.left_m, 0.6 + 1e-9);
+    EXPECT_GE(c.right_m, 0.1);
+    EXPECT_LE(c.right_m, 0.3 + 1e-9);
+  }
+  EXPECT_EQ(reader.nodes().size(), 10u);
+  EXPECT_EQ(tnr::test::read_text(d / "env.png").substr(1, 3), "PNG");
 }
 
 TEST(EnvelopeCli, PredictRefusesABadOffsetGridAndAMissingModelWithTheReason) {
