@@ -58,3 +58,8 @@ endif()
 # The envelope GP: eq. (7) with its gradient, the hyperparameter search, one prediction.
 add_executable(bench_envelope bench_envelope.cpp)
 target_link_libraries(bench_envelope PRIVATE tnr::localisation benchmark::benchmark)
+
+# Loop closing's optimisation alone (Ceres): a drifted closed loop at the loop world's and the
+# seed's outer loop's size.
+add_executable(bench_pose_graph bench_pose_graph.cpp)
+target_link_libraries(bench_pose_graph PRIVATE tnr::localisation benchmark::benchmark)

@@ -123,6 +123,32 @@ TEST(Cli, NotAPcapIsRefusedWithTheReason) {
   EXPECT_EQ(missing.exit_code, 2);
 }
 
+TEST(Cli, ANonFiniteNumberOnAnyFlagIsRefusedNamingTheFlagBeforeAnythingIsWritten) {
+  // NaN compares false, so it passed every range check: `sim --offset nan` filled the disk.
+  TempDir dir;
+  const std::string out = q(dir / "out");
+  const char* cases[][2] = {
+      {"sim --world hallway --pass repeat --offset nan --out ", "--offset"},
+      {"sim --world hallway --pass repeat --offset-ramp inf --out ", "--offset-ramp"},
+      {"sim --world hallway --pass teach --seconds -inf --out ", "--seconds"},
+      {"prune x.tnrmap --x NaN -o ", "--x"},
+      {"envelope predict --model m.json --map x.tnrmap --level nan -o ", "envelope predict: --level"},
+      {"loopclose x.tnrmap --huber inf -o ", "--huber"},
+      {"elevation --cloud x.csv --origin 0,nan,0 --out ", "--origin"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run_tnr(std::string(c[0]) + out);
+    EXPECT_EQ(r.exit_code, 2) << c[0];
+    EXPECT_NE(r.err.find(c[1]), std::string::npos) << c[0] << ": " << r.err;
+    // Either the finite check or, for a flag whose range is bounded, the range check names it.
+    EXPECT_TRUE(r.err.find("finite") != std::string::npos || r.err.find("not in range") != std::string::npos)
+        << c[0] << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir / "out")) << c[0];
+  }
+  // Finite values still pass the same check (and fail later for their own reason, here none).
+  EXPECT_EQ(run_tnr("sim --world hallway --pass teach --seconds 0.5 --out " + out).exit_code, 0);
+}
+
 TEST(Cli, ABadConfigNamesTheFileAndKey) {
   TempDir dir;
   tnr::test::write_text(dir / "bad.yaml", "decoder:\n  return_mode: triple\n");

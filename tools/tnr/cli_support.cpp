@@ -1,5 +1,8 @@
 #include "tnr/cli_support.hpp"
 
+#include <cmath>
+#include <cstdlib>
+
 #include <iostream>
 
 #include "tnr/config_dir.hpp"
@@ -9,6 +12,34 @@ namespace tnr::tools {
 int fail(std::string_view command, int code, std::string_view reason) {
   std::cerr << "tnr " << command << ": " << reason << '\n';
   return code;
+}
+
+std::string non_finite_option(CLI::App& app) {
+  for (const CLI::Option* opt : app.get_options()) {
+    if (opt->count() == 0) continue;
+    for (const std::string& value : opt->results()) {
+      std::size_t b = 0;
+      while (b <= value.size()) {  // each comma-separated field: --origin x,y,z
+        const std::size_t e = std::min(value.find(',', b), value.size());
+        const std::string field = value.substr(b, e - b);
+        char* end = nullptr;
+        const double v = std::strtod(field.c_str(), &end);
+        if (!field.empty() && end == field.c_str() + field.size() && !std::isfinite(v))
+          return opt->get_name() + ": not a finite number: \"" + value + "\"";
+        b = e + 1;
+      }
+    }
+  }
+  for (CLI::App* sub : app.get_subcommands(nullptr))
+    if (sub->parsed())
+      if (std::string bad = non_finite_option(*sub); !bad.empty()) return bad;
+  return {};
+}
+
+std::string command_name(const CLI::App& app) {
+  std::string name = app.get_name();
+  for (const CLI::App* p = app.get_parent(); p && p->get_parent(); p = p->get_parent()) name = p->get_name() + " " + name;
+  return name;
 }
 
 std::string default_config_dir() { return find_config_dir().string(); }

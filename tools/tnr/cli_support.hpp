@@ -21,6 +21,13 @@ using CommandList = std::vector<Command>;
 // Prints "tnr <command>: <reason>" on stderr (one line) and returns `code`.
 int fail(std::string_view command, int code, std::string_view reason);
 
+// The first option given to `app` or a parsed subcommand whose value (or a comma-separated
+// field of it) reads whole as a number that is not finite: "nan", "inf", "1e999". CLI11's range
+// checks compare, and NaN compares false, so it passed every one of them. Empty: none.
+std::string non_finite_option(CLI::App& app);
+// "envelope predict": a subcommand's name with its parents' below the root.
+std::string command_name(const CLI::App& app);
+
 // Each subcommand registers itself here (one file per command, cmd_<name>.cpp).
 void add_decode_command(CLI::App& root, CommandList& commands);
 void add_record_command(CLI::App& root, CommandList& commands);

@@ -45,6 +45,11 @@ int main(int argc, char** argv) {
     std::cerr << "tnr: " << e.what() << " (see tnr --help)\n";
     return kExitUsage;
   }
+  if (const std::string bad = non_finite_option(app); !bad.empty()) {
+    for (const Command& c : commands)
+      if (c.app->parsed()) return fail(command_name(*c.app), kExitUsage, bad + " (every number must be finite)");
+    return fail("", kExitUsage, bad + " (every number must be finite)");
+  }
   for (const Command& c : commands) {
     if (c.app->parsed()) {
       try {
