@@ -123,7 +123,7 @@ TEST(Cli, NotAPcapIsRefusedWithTheReason) {
   EXPECT_EQ(missing.exit_code, 2);
 }
 
-TEST(Cli, ANonFiniteNumberOnAnyFlagIsRefusedNamingTheFlagBeforeAnythingIsWritten) {
+TEST(Cli, ANonFiniteNumberOrANegativeCountOnAnyFlagIsRefusedNamingTheFlagBeforeAnythingIsWritten) {
   // NaN compares false, so it passed every range check: `sim --offset nan` filled the disk.
   TempDir dir;
   const std::string out = q(dir / "out");
@@ -144,6 +144,12 @@ TEST(Cli, ANonFiniteNumberOnAnyFlagIsRefusedNamingTheFlagBeforeAnythingIsWritten
     EXPECT_TRUE(r.err.find("finite") != std::string::npos || r.err.find("not in range") != std::string::npos)
         << c[0] << ": " << r.err;
     EXPECT_FALSE(std::filesystem::exists(dir / "out")) << c[0];
+  }
+  // A count given as negative is refused, not wrapped to 2^64 - 1.
+  for (const char* neg : {"prune x.tnrmap --max-reach -1 -o ", "prune x.tnrmap --cache -2 -o "}) {
+    const auto r = run_tnr(std::string(neg) + out);
+    EXPECT_EQ(r.exit_code, 2) << neg;
+    EXPECT_NE(r.err.find("not negative"), std::string::npos) << neg << ": " << r.err;
   }
   // Finite values still pass the same check (and fail later for their own reason, here none).
   EXPECT_EQ(run_tnr("sim --world hallway --pass teach --seconds 0.5 --out " + out).exit_code, 0);

@@ -18,6 +18,9 @@ std::string non_finite_option(CLI::App& app) {
   for (const CLI::Option* opt : app.get_options()) {
     if (opt->count() == 0) continue;
     for (const std::string& value : opt->results()) {
+      // A count given as negative: CLI11 wraps "-1" into an unsigned option (2^64 - 1).
+      if (opt->get_type_name() == "UINT" && value.find('-') != std::string::npos)
+        return opt->get_name() + ": a count, not negative: \"" + value + "\"";
       std::size_t b = 0;
       while (b <= value.size()) {  // each comma-separated field: --origin x,y,z
         const std::size_t e = std::min(value.find(',', b), value.size());
@@ -25,7 +28,7 @@ std::string non_finite_option(CLI::App& app) {
         char* end = nullptr;
         const double v = std::strtod(field.c_str(), &end);
         if (!field.empty() && end == field.c_str() + field.size() && !std::isfinite(v))
-          return opt->get_name() + ": not a finite number: \"" + value + "\"";
+          return opt->get_name() + ": not a finite number: \"" + value + "\" (every number must be finite)";
         b = e + 1;
       }
     }

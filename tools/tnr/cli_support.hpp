@@ -22,8 +22,9 @@ using CommandList = std::vector<Command>;
 int fail(std::string_view command, int code, std::string_view reason);
 
 // The first option given to `app` or a parsed subcommand whose value (or a comma-separated
-// field of it) reads whole as a number that is not finite: "nan", "inf", "1e999". CLI11's range
-// checks compare, and NaN compares false, so it passed every one of them. Empty: none.
+// field of it) reads whole as a number that is not finite: "nan", "inf", "1e999" (CLI11's range
+// checks compare, and NaN compares false, so it passed every one of them), or an unsigned
+// count given as negative (CLI11 wraps it). Empty: none.
 std::string non_finite_option(CLI::App& app);
 // "envelope predict": a subcommand's name with its parents' below the root.
 std::string command_name(const CLI::App& app);

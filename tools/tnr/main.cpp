@@ -47,8 +47,8 @@ int main(int argc, char** argv) {
   }
   if (const std::string bad = non_finite_option(app); !bad.empty()) {
     for (const Command& c : commands)
-      if (c.app->parsed()) return fail(command_name(*c.app), kExitUsage, bad + " (every number must be finite)");
-    return fail("", kExitUsage, bad + " (every number must be finite)");
+      if (c.app->parsed()) return fail(command_name(*c.app), kExitUsage, bad);
+    return fail("", kExitUsage, bad);
   }
   for (const Command& c : commands) {
     if (c.app->parsed()) {
