@@ -2,6 +2,7 @@
 // hand out nodes one at a time, each blob verified against its CRC-32 as it is read.
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -63,6 +64,32 @@ MapStatus check_header(const std::filesystem::path& path, std::uint64_t& file_by
     return MapStatus::failure("map format version " + std::to_string(version) + " is newer than this tnr reads (" +
                               std::to_string(kMapFormatVersion) + ")");
   if (version < 1) return MapStatus::failure("map format version " + std::to_string(version) + " is not a valid version");
+  return {};
+}
+
+// A rigid transform: finite, its rotation orthonormal and proper (to 1e-6: %.17g round trips
+// and compounded edges stay far inside that).
+bool rigid(const Eigen::Isometry3d& T) {
+  if (!T.matrix().allFinite()) return false;
+  const Eigen::Matrix3d R = T.linear();
+  return (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6 && R.determinant() > 0;
+}
+
+// Contents whose checksums are right but which no writer of tnr makes: a map crafted, or
+// written by a bug. Named by node or edge; empty when there is none.
+std::string crafted_contents(const std::vector<NodeInfo>& nodes, const std::vector<MapEdge>& edges) {
+  for (const NodeInfo& n : nodes) {
+    if (!std::isfinite(n.time_s)) return "node " + std::to_string(n.id) + ": its time is not finite";
+    if (!rigid(n.pose)) return "node " + std::to_string(n.id) + ": its pose is not a finite rigid transform";
+  }
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> seen;
+  for (const MapEdge& e : edges) {
+    const std::string name = "edge " + std::to_string(e.from) + " -> " + std::to_string(e.to);
+    if (e.from == e.to) return name + ": joins a node to itself";
+    if (++seen[{e.from, e.to}] > 1) return name + ": written twice";
+    if (!rigid(e.T_from_to)) return name + ": its transform is not a finite rigid transform";
+    if (e.covariance.hasNaN()) return name + ": its covariance holds NaN";
+  }
   return {};
 }
 
@@ -171,6 +198,7 @@ MapStatus MapReader::open(const std::filesystem::path& path) {
       r->edges.push_back(e);
     }
   }
+  if (const std::string bad = crafted_contents(r->nodes, r->edges); !bad.empty()) return corrupt(bad, "");
   impl_ = std::move(r);
   for (const auto& e : impl_->edges)
     if (!find(e.from) || !find(e.to)) {

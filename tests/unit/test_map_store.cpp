@@ -1,6 +1,8 @@
 // The *.tnrmap store: bit-exact round trips, nodes loaded one by one, every kind of corruption
 // refused with its reason, and atomic replacement proven by SIGKILLing a writer mid-write.
 #include <gtest/gtest.h>
+
+#include <limits>
 #include <signal.h>
 #include <sqlite3.h>
 #include <sys/wait.h>
@@ -436,4 +438,58 @@ TEST(MapStore, MetadataKeyValuesAndRouteStats) {
   EXPECT_DOUBLE_EQ(s.spacing_max_m, 0.5);
   EXPECT_NEAR(s.spacing_mean_m, 0.8 / 3, 1e-12);
   EXPECT_EQ(route_stats({}).length_m, 0.0);
+}
+
+TEST(MapStore, ACraftedMapWithRightChecksumsButImpossibleContentsIsRefusedNamingTheNodeOrEdge) {
+  // The writer keeps what it is given (checksums and all); the reader refuses what no tnr
+  // writer makes, so inspect, prune and repeat never start on it.
+  tnr::test::TempDir dir;
+  const auto refused = [&](TopometricMap m, const std::string& expected) {
+    const auto path = dir / "crafted.tnrmap";
+    ASSERT_TRUE(write_map(path, m).ok());
+    MapReader r;
+    const MapStatus s = r.open(path);
+    EXPECT_FALSE(s.ok()) << expected;
+    EXPECT_NE(s.error.find(expected), std::string::npos) << s.error;
+  };
+  const TopometricMap good = make_map(3, 50);
+  {
+    auto m = good;
+    m.nodes[1].pose.translation().x() = std::nan("");
+    refused(m, "node 1: its pose is not a finite rigid transform");
+  }
+  {
+    auto m = good;
+    m.nodes[2].pose.linear() *= 1.5;  // a scale, not a rotation
+    refused(m, "node 2: its pose");
+  }
+  {
+    auto m = good;
+    m.nodes[0].time_s = std::numeric_limits<double>::infinity();
+    refused(m, "node 0: its time is not finite");
+  }
+  {
+    auto m = good;
+    m.edges[1].covariance(3, 4) = std::nan("");
+    refused(m, "edge 1 -> 2: its covariance holds NaN");
+  }
+  {
+    auto m = good;
+    m.edges[0].T_from_to.linear() = -m.edges[0].T_from_to.linear();  // a reflection
+    refused(m, "edge 0 -> 1: its transform");
+  }
+  {
+    auto m = good;
+    m.edges.push_back(m.edges[0]);
+    refused(m, "edge 0 -> 1: written twice");
+  }
+  {
+    auto m = good;
+    m.edges[1].to = m.edges[1].from;
+    refused(m, "edge 1 -> 1: joins a node to itself");
+  }
+  // The good map still opens (the check has no false alarm on a real writer's output).
+  ASSERT_TRUE(write_map(dir / "good.tnrmap", good).ok());
+  MapReader r;
+  EXPECT_TRUE(r.open(dir / "good.tnrmap").ok());
 }
