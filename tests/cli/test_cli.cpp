@@ -155,6 +155,35 @@ TEST(Cli, ANonFiniteNumberOrANegativeCountOnAnyFlagIsRefusedNamingTheFlagBeforeA
   EXPECT_EQ(run_tnr("sim --world hallway --pass teach --seconds 0.5 --out " + out).exit_code, 0);
 }
 
+TEST(Cli, AnOutputThatCannotBeWrittenIsRefusedBeforeAnyWork) {
+  // Named before the input is even read (here it does not exist): a prune or a training of
+  // minutes no longer fails at its end.
+  TempDir dir;
+  const std::string missing = (dir / "no" / "such").string();
+  const char* cases[][3] = {
+      {"prune x.tnrmap -o ", "/out.tnrmap", "no folder"},
+      {"loopclose x.tnrmap -o ", "/closed.tnrmap", "no folder"},
+      {"envelope train --data x.csv -o ", "/m.json", "no folder"},
+      {"envelope data --map x.tnrmap --prune-report r.json -o ", "/pairs.csv", "no folder"},
+  };
+  for (const auto& c : cases) {
+    const auto r = run_tnr(std::string(c[0]) + q(missing + c[1]));
+    EXPECT_EQ(r.exit_code, 2) << c[0];
+    EXPECT_NE(r.err.find(c[2]), std::string::npos) << c[0] << ": " << r.err;
+    EXPECT_NE(r.err.find(c[1] + 1), std::string::npos) << c[0] << ": " << r.err;  // the file named
+  }
+  const auto folder = run_tnr("prune x.tnrmap -o " + q(dir.path()));
+  EXPECT_EQ(folder.exit_code, 2);
+  EXPECT_NE(folder.err.find("is a folder"), std::string::npos) << folder.err;
+  const auto png = run_tnr("envelope predict --model m.json --map x.tnrmap -o " + q(dir / "env.csv") + " --png " + q(missing + "/e.png"));
+  EXPECT_EQ(png.exit_code, 2);
+  EXPECT_NE(png.err.find("e.png"), std::string::npos) << png.err;
+  // No probe file is left behind.
+  std::size_t files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path())) ++files, (void)e;
+  EXPECT_EQ(files, 0u);
+}
+
 TEST(Cli, ABadConfigNamesTheFileAndKey) {
   TempDir dir;
   tnr::test::write_text(dir / "bad.yaml", "decoder:\n  return_mode: triple\n");

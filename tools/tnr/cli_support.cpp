@@ -1,7 +1,12 @@
 #include "tnr/cli_support.hpp"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
+#include <filesystem>
 
 #include <iostream>
 
@@ -36,6 +41,27 @@ std::string non_finite_option(CLI::App& app) {
   for (CLI::App* sub : app.get_subcommands(nullptr))
     if (sub->parsed())
       if (std::string bad = non_finite_option(*sub); !bad.empty()) return bad;
+  return {};
+}
+
+std::string unwritable(const std::string& file) {
+  if (file.empty()) return {};
+  const std::filesystem::path p(file);
+  std::error_code ec;
+  if (std::filesystem::is_directory(p, ec)) return file + ": is a folder, not a file";
+  const std::filesystem::path dir = p.has_parent_path() ? p.parent_path() : std::filesystem::path(".");
+  if (!std::filesystem::is_directory(dir, ec)) return file + ": no folder " + dir.string();
+  std::string probe = (dir / ".tnr-probe-XXXXXX").string();
+  const int fd = ::mkstemp(probe.data());
+  if (fd < 0) return file + ": cannot write in " + dir.string() + ": " + std::strerror(errno);
+  ::close(fd);
+  ::unlink(probe.c_str());
+  return {};
+}
+
+std::string unwritable_any(std::initializer_list<std::string> files) {
+  for (const std::string& f : files)
+    if (std::string why = unwritable(f); !why.empty()) return why;
   return {};
 }
 

@@ -2,6 +2,7 @@
 // Shared plumbing of the `tnr` subcommands: exit codes, one-line errors, registration.
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <initializer_list>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -26,6 +27,12 @@ int fail(std::string_view command, int code, std::string_view reason);
 // checks compare, and NaN compares false, so it passed every one of them), or an unsigned
 // count given as negative (CLI11 wraps it). Empty: none.
 std::string non_finite_option(CLI::App& app);
+// Why `file` cannot be written, or empty: its folder must exist and take a new file, and it
+// must not be a folder itself. Commands check their outputs with it before minutes of work.
+std::string unwritable(const std::string& file);
+// The first of `files` (empty ones skipped) that cannot be written, as unwritable() says.
+std::string unwritable_any(std::initializer_list<std::string> files);
+
 // "envelope predict": a subcommand's name with its parents' below the root.
 std::string command_name(const CLI::App& app);
 

@@ -104,6 +104,7 @@ int run_envelope_pairs(const EnvelopeOptions& o) {
 
 int run_envelope_data(const EnvelopeOptions& o) {
   const char* name = "envelope data";
+  if (const std::string why = unwritable(o.out); !why.empty()) return fail(name, kExitUsage, why);
   if (!o.prune_report.empty()) return run_envelope_pairs(o);
   if (o.traj.empty() || o.truth.empty() || o.teach_truth.empty())
     return fail(name, kExitUsage, "--traj, --truth and --teach-truth are required (or --prune-report)");
@@ -152,6 +153,7 @@ double shipped_success_quality(const std::string& config, RowTarget target) {
 
 int run_envelope_train(const EnvelopeOptions& o) {
   const char* name = "envelope train";
+  if (const std::string why = unwritable(o.out); !why.empty()) return fail(name, kExitUsage, why);
   std::string error;
   const auto d = env::descriptor_from_string(o.descriptor);
   if (!d) return fail(name, kExitUsage, "--descriptor: one of class_histogram, ring_sector, geometry");
@@ -303,6 +305,7 @@ bool plot_envelope(const EnvelopeOptions& o, mapping::MapReader& reader, const s
 
 int run_envelope_predict(const EnvelopeOptions& o_in) {
   const char* name = "envelope predict";
+  if (const std::string why = unwritable_any({o_in.out, o_in.png, o_in.write_map}); !why.empty()) return fail(name, kExitUsage, why);
   EnvelopeOptions o = o_in;
   std::string error;
   EnvelopeSettings settings;

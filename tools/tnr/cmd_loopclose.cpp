@@ -101,6 +101,7 @@ int run_loopclose(const LoopCloseOptions& o) {
   } catch (const config::ConfigError& e) {
     return fail(name, kExitUsage, e.what());
   }
+  if (const std::string why = unwritable_any({o.out, o.report, o.plot}); !why.empty()) return fail(name, kExitUsage, why);
   mapping::MapReader reader;
   if (const auto st = reader.open(o.map); !st) return fail(name, kExitUsage, o.map + ": " + st.error);
   std::string error;

@@ -198,6 +198,8 @@ int run_prune(PruneOptions& o) {
     return fail(kName, kExitUsage, e.what());
   }
   if (o.study < 0 && o.out.empty()) return fail(kName, kExitUsage, "-o PRUNED.tnrmap is required (or --study NODE)");
+  if (const std::string why = unwritable_any({o.out, o.report, o.plot, o.study_out}); !why.empty())
+    return fail(kName, kExitUsage, why);
 
   DenseMap dense;
   if (auto e = open_dense(o.map, dense); !e.empty()) return fail(kName, kExitUsage, e);
