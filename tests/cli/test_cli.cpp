@@ -155,6 +155,16 @@ TEST(Cli, ANonFiniteNumberOrANegativeCountOnAnyFlagIsRefusedNamingTheFlagBeforeA
   EXPECT_EQ(run_tnr("sim --world hallway --pass teach --seconds 0.5 --out " + out).exit_code, 0);
 }
 
+TEST(Cli, ARangeErrorPrintsItsLimitsReadably) {
+  // CLI11 printed DBL_MAX as 309 digits ("not in range 0.000000 to 1797...").
+  const auto open = run_tnr("prune x.tnrmap --y -1 -o x.tnrmap");
+  EXPECT_EQ(open.exit_code, 2);
+  EXPECT_NE(open.err.find("--y: Value -1 not in range: at least 0"), std::string::npos) << open.err;
+  EXPECT_LT(open.err.size(), 100u) << open.err;
+  const auto closed = run_tnr("sim --world hallway --rpm 5 --out x");
+  EXPECT_NE(closed.err.find("--rpm: Value 5 not in range 300 to 1200"), std::string::npos) << closed.err;
+}
+
 TEST(Cli, AnOutputThatCannotBeWrittenIsRefusedBeforeAnyWork) {
   // Named before the input is even read (here it does not exist): a prune or a training of
   // minutes no longer fails at its end.

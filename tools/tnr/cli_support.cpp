@@ -65,6 +65,28 @@ std::string unwritable_any(std::initializer_list<std::string> files) {
   return {};
 }
 
+std::string readable_range_message(const std::string& message) {
+  static const std::string kRange = " not in range ";
+  const std::size_t at = message.find(kRange);
+  if (at == std::string::npos) return message;
+  const std::size_t lo_begin = at + kRange.size();
+  const std::size_t to = message.find(" to ", lo_begin);
+  if (to == std::string::npos) return message;
+  std::size_t hi_end = to + 4;
+  while (hi_end < message.size() && message[hi_end] != ' ') ++hi_end;
+  char* end = nullptr;
+  const std::string lo_text = message.substr(lo_begin, to - lo_begin), hi_text = message.substr(to + 4, hi_end - to - 4);
+  const double lo = std::strtod(lo_text.c_str(), &end);
+  if (end != lo_text.c_str() + lo_text.size()) return message;
+  const double hi = std::strtod(hi_text.c_str(), &end);
+  if (end != hi_text.c_str() + hi_text.size()) return message;
+  char limits[96];
+  if (hi >= 1e300) std::snprintf(limits, sizeof limits, ": at least %g", lo);
+  else if (lo <= -1e300) std::snprintf(limits, sizeof limits, ": at most %g", hi);
+  else std::snprintf(limits, sizeof limits, " %g to %g", lo, hi);
+  return message.substr(0, at) + " not in range" + limits + message.substr(hi_end);
+}
+
 std::string command_name(const CLI::App& app) {
   std::string name = app.get_name();
   for (const CLI::App* p = app.get_parent(); p && p->get_parent(); p = p->get_parent()) name = p->get_name() + " " + name;

@@ -33,6 +33,11 @@ std::string unwritable(const std::string& file);
 // The first of `files` (empty ones skipped) that cannot be written, as unwritable() says.
 std::string unwritable_any(std::initializer_list<std::string> files);
 
+// CLI11's range message with its limits readable: "Value -1 not in range 0.000000 to 1797...
+// (309 digits)" becomes "Value -1 not in range: at least 0"; "300.000000 to 1200.000000"
+// becomes "300 to 1200". Other messages come back unchanged.
+std::string readable_range_message(const std::string& message);
+
 // "envelope predict": a subcommand's name with its parents' below the root.
 std::string command_name(const CLI::App& app);
 

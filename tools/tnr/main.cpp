@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     // One line on stderr; the full usage is one `--help` away.
-    std::cerr << "tnr: " << e.what() << " (see tnr --help)\n";
+    std::cerr << "tnr: " << readable_range_message(e.what()) << " (see tnr --help)\n";
     return kExitUsage;
   }
   if (const std::string bad = non_finite_option(app); !bad.empty()) {
