@@ -35,16 +35,23 @@ LocalisesPairTester::LocalisesPairTester(std::span<const RelativeEdge> dense, Cl
       clouds_(std::move(clouds)),
       localises_(config.icp, pair_config(config)),
       target_(config.icp),
-      seed_(config.localises.seed) {}
+      seed_(config.localises.seed),
+      screen_(config.screen) {}
 
 void LocalisesPairTester::set_reference(std::size_t k) {
   k_ = k;
-  const auto cloud = clouds_(k);
-  const IcpStatus s = target_.build(*cloud, reference_seed(seed_, k));
-  target_ready_ = s == IcpStatus::Ready || s == IcpStatus::Truncated;
+  target_built_ = target_ready_ = false;
 }
 
 PairVerdict LocalisesPairTester::test(std::size_t l) {
+  if (screen_)
+    if (const auto predicted = screen_->predict(k_, l)) return *predicted;
+  if (!target_built_) {
+    const auto cloud = clouds_(k_);
+    const IcpStatus s = target_.build(*cloud, reference_seed(seed_, k_));
+    target_ready_ = s == IcpStatus::Ready || s == IcpStatus::Truncated;
+    target_built_ = true;
+  }
   PairVerdict v;
   if (!target_ready_) return v;  // a reference too sparse to localise against fails every pair
   std::vector<Eigen::Isometry3d> chain;
@@ -63,20 +70,6 @@ PairVerdict LocalisesPairTester::test(std::size_t l) {
   return v;
 }
 
-ScreenedPairTester::ScreenedPairTester(std::span<const RelativeEdge> dense, CloudSource clouds, const PruneConfig& config)
-    : inner_(dense, std::move(clouds), config), screen_(*config.screen) {}
-
-void ScreenedPairTester::set_reference(std::size_t k) {
-  k_ = k;
-  reference_built_ = false;
-}
-
-PairVerdict ScreenedPairTester::test(std::size_t l) {
-  if (const auto v = screen_.predict(k_, l)) return *v;
-  if (!reference_built_) inner_.set_reference(k_), reference_built_ = true;
-  return inner_.test(l);
-}
-
 PruneResult prune(std::span<const RelativeEdge> dense, const CloudSource& clouds, const PruneConfig& config,
                   const std::function<void(const GraphProgress&)>& progress, std::stop_token stop) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -88,11 +81,8 @@ PruneResult prune(std::span<const RelativeEdge> dense, const CloudSource& clouds
   options.progress = progress;
   options.stop = std::move(stop);
   const std::size_t nodes = dense.size() + 1;
-  const PairTesterFactory make = [&]() -> std::unique_ptr<PairTester> {
-    if (config.screen) return std::make_unique<ScreenedPairTester>(dense, clouds, config);
-    return std::make_unique<LocalisesPairTester>(dense, clouds, config);
-  };
-  out.graph = build_localisability_graph(nodes, make, options);
+  out.graph = build_localisability_graph(
+      nodes, [&] { return std::make_unique<LocalisesPairTester>(dense, clouds, config); }, options);
   if (!out.graph.cancelled) {
     out.kept = fewest_nodes_path(out.graph);
     out.edges = kept_edges(dense, out.kept);

@@ -285,6 +285,21 @@ MapStatus read_map(const std::filesystem::path& path, TopometricMap& map) {
   return {};
 }
 
+bool chain_edges(const MapReader& reader, std::vector<const MapEdge*>& chain, std::string& error) {
+  std::map<std::pair<std::uint32_t, std::uint32_t>, const MapEdge*> by_ends;
+  for (const MapEdge& e : reader.edges()) by_ends.emplace(std::pair{e.from, e.to}, &e);
+  const auto& nodes = reader.nodes();
+  chain.clear();
+  for (std::size_t i = 0; i + 1 < nodes.size(); ++i) {
+    const auto it = by_ends.find({nodes[i].id, nodes[i + 1].id});
+    if (it == by_ends.end())
+      return error = "not a chain: no edge from node " + std::to_string(nodes[i].id) + " to node " +
+                     std::to_string(nodes[i + 1].id), false;
+    chain.push_back(it->second);
+  }
+  return true;
+}
+
 std::vector<Eigen::Vector2d> taught_route(const MapReader& reader) {
   if (!reader.metadata().taught_path.empty()) return reader.metadata().taught_path;
   std::vector<Eigen::Vector2d> xy;

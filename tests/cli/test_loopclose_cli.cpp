@@ -5,7 +5,6 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "test_support.hpp"
 
@@ -14,23 +13,9 @@ namespace {
 using tnr::test::q;
 using tnr::test::run_tnr;
 
-std::vector<std::vector<double>> csv_rows(const std::filesystem::path& file) {
-  std::vector<std::vector<double>> out;
-  std::istringstream in(tnr::test::read_text(file));
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    std::vector<double> v;
-    std::istringstream f(line);
-    for (std::string cell; std::getline(f, cell, ',');) v.push_back(std::stod(cell));
-    out.push_back(v);
-  }
-  return out;
-}
-
 // The last node's planar error against the truth, relative to the first node (m).
 double end_error_m(const std::filesystem::path& nodes_csv, const std::filesystem::path& truth_csv, const std::vector<double>& ext) {
-  const auto nodes = csv_rows(nodes_csv), truth = csv_rows(truth_csv);
+  const auto nodes = tnr::test::read_numeric_csv(nodes_csv), truth = tnr::test::read_numeric_csv(truth_csv);
   const auto sensor_at = [&](double t) {
     const auto& r = *std::min_element(truth.begin(), truth.end(), [&](const auto& a, const auto& b) { return std::abs(a[0] - t) < std::abs(b[0] - t); });
     return Eigen::Vector3d(r[1] + std::cos(r[6]) * ext[0] - std::sin(r[6]) * ext[1], r[2] + std::sin(r[6]) * ext[0] + std::cos(r[6]) * ext[1], r[6]);

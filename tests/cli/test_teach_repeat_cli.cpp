@@ -59,19 +59,6 @@ TEST_F(TeachRepeatCli, TeachWritesADenseMapThatInspectDescribes) {
   // --nodes: each node's T_map_sensor at its scan time, comparable with the truth: relative to
   // the first node, every node is where the simulated lidar was (base truth x extrinsic).
   ASSERT_EQ(run_tnr("inspect " + d() + "/dense.tnrmap --nodes " + d() + "/nodes.csv").exit_code, 0);
-  const auto rows = [](const std::string& file) {
-    std::vector<std::vector<double>> out;
-    std::istringstream in(tnr::test::read_text(file));
-    std::string line;
-    std::getline(in, line);
-    while (std::getline(in, line)) {
-      std::vector<double> v;
-      std::istringstream f(line);
-      for (std::string cell; std::getline(f, cell, ',');) v.push_back(std::stod(cell));
-      out.push_back(v);
-    }
-    return out;
-  };
   const auto pose = [](double x, double y, double z, double roll, double pitch, double yaw) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
@@ -80,7 +67,8 @@ TEST_F(TeachRepeatCli, TeachWritesADenseMapThatInspectDescribes) {
     return T;
   };
   EXPECT_EQ(tnr::test::read_text(d() + "/nodes.csv").substr(0, 26), "id,t,x,y,z,roll,pitch,yaw\n");
-  const auto nodes = rows(d() + "/nodes.csv"), truth = rows(d() + "/teach/groundtruth.csv");
+  const auto nodes = tnr::test::read_numeric_csv(d() + "/nodes.csv");
+  const auto truth = tnr::test::read_numeric_csv(d() + "/teach/groundtruth.csv");
   ASSERT_EQ(nodes.size(), t["nodes"].get<std::size_t>());
   const auto ext = json_of({0, tnr::test::read_text(d() + "/teach/meta.json"), ""})["lidar_extrinsic"].get<std::vector<double>>();
   const Eigen::Isometry3d T_base_sensor = pose(ext[0], ext[1], ext[2], ext[3], ext[4], ext[5]);

@@ -29,6 +29,8 @@ class TempDir {
 
 std::vector<std::uint8_t> read_bytes(const std::filesystem::path& file);
 std::string read_text(const std::filesystem::path& file);
+// A CSV of numbers (groundtruth.csv, NODES.csv): its rows after the header, each cell as a double.
+std::vector<std::vector<double>> read_numeric_csv(const std::filesystem::path& file);
 void write_bytes(const std::filesystem::path& file, const std::vector<std::uint8_t>& bytes);
 void write_text(const std::filesystem::path& file, std::string_view text);
 

@@ -197,7 +197,15 @@ int run_envelope_train(const EnvelopeOptions& o) {
   return kExitOk;
 }
 
-// "-1:1:0.05" -> -1, -0.95, ..., 1 (the end kept when the step reaches it within rounding).
+// lo, lo + step, ..., hi (the end kept when the step reaches it within rounding).
+std::vector<double> offset_grid(double lo, double hi, double step) {
+  std::vector<double> out;
+  const auto n = static_cast<long>(std::floor((hi - lo) / step + 1e-9));
+  for (long k = 0; k <= n; ++k) out.push_back(lo + static_cast<double>(k) * step);
+  return out;
+}
+
+// "-1:1:0.05" -> -1, -0.95, ..., 1.
 bool parse_offsets(const std::string& spec, std::vector<double>& out, std::string& error) {
   const auto f = text::split(spec, ':');
   double lo = 0, hi = 0, step = 0;
@@ -205,9 +213,7 @@ bool parse_offsets(const std::string& spec, std::vector<double>& out, std::strin
     return error = "--offsets: FROM:TO:STEP, e.g. -1:1:0.05 (got \"" + spec + "\")", false;
   if (!(step > 0) || !(hi > lo) || (hi - lo) / step > 10000)
     return error = "--offsets: FROM < TO and 0 < STEP, at most 10000 steps (got \"" + spec + "\")", false;
-  out.clear();
-  const auto n = static_cast<long>(std::floor((hi - lo) / step + 1e-9));
-  for (long k = 0; k <= n; ++k) out.push_back(lo + static_cast<double>(k) * step);
+  out = offset_grid(lo, hi, step);
   return true;
 }
 
@@ -275,12 +281,10 @@ bool plot_envelope(const EnvelopeOptions& o, mapping::MapReader& reader, const s
   std::map<std::uint32_t, std::pair<Eigen::Vector2d, Eigen::Vector2d>> place;  // node -> (at, left normal)
   std::vector<envelope_plot::NodeBar> bars;
   for (std::size_t i = 0; i < nodes.size(); ++i) {
-    const Eigen::Vector2d at = reader.nodes()[i].pose.translation().head<2>();
-    const std::size_t span = route.span_count() == reader.nodes().size() ? i : 0;
-    const double along = route.locate_in_span(at, route.locate(at).along_track, span).along_track;
-    const double heading = route.direction_at(along, span, 1.0).heading_rad;
+    const NodeStation at = node_station(reader, route, i);
+    const double heading = route.direction_at(at.along_m, at.span, 1.0).heading_rad;
     envelope_plot::NodeBar b;
-    b.at = route.point_at(along, span);
+    b.at = route.point_at(at.along_m, at.span);
     b.left = Eigen::Vector2d(-std::sin(heading), std::cos(heading));
     b.offsets_m = offsets;
     for (const env::Prediction& p : nodes[i].at) b.quality.push_back(p.mean);
@@ -316,12 +320,8 @@ int run_envelope_predict(const EnvelopeOptions& o_in) {
   }
   if (o.model.empty()) o.model = settings.model_file.string();
   const double level = o.level > 0 ? o.level : settings.level;
-  std::vector<double> offsets;
-  if (!parse_offsets(o.offsets.empty() ? "-" + std::to_string(settings.max_offset_m) + ":" + std::to_string(settings.max_offset_m) +
-                                             ":" + std::to_string(settings.offset_step_m)
-                                       : o.offsets,
-                     offsets, error))
-    return fail(name, kExitUsage, error);
+  std::vector<double> offsets = offset_grid(-settings.max_offset_m, settings.max_offset_m, settings.offset_step_m);
+  if (!o.offsets.empty() && !parse_offsets(o.offsets, offsets, error)) return fail(name, kExitUsage, error);
   EnvelopeModel m;
   if (!load_envelope_model(o.model, m, error)) return fail(name, kExitUsage, error);
   if (m.target != RowTarget::Repeat)

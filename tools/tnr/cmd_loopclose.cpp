@@ -6,16 +6,15 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "tnr/atomic_file.hpp"
 #include "tnr/cli_support.hpp"
 #include "tnr/config/config_file.hpp"
+#include "tnr/icp_input.hpp"
 #include "tnr/icp_settings.hpp"
 #include "tnr/localisation/loop_closing/loop_closer.hpp"
-#include "tnr/localisation/voxel_grid.hpp"
 #include "tnr/mapping/map_store.hpp"
 #include "tnr/png_image.hpp"
 #include "tnr/prune_plot.hpp"
@@ -33,16 +32,10 @@ struct LoopCloseOptions {
 };
 
 // The chain's links, (k, k + 1) in node order, from the map's edges.
-bool chain_links(const mapping::MapReader& reader, std::vector<lc::PoseLink>& chain, std::string& error) {
-  std::map<std::pair<std::uint32_t, std::uint32_t>, const mapping::MapEdge*> by_ends;
-  for (const auto& e : reader.edges()) by_ends[{e.from, e.to}] = &e;
-  const auto& nodes = reader.nodes();
-  for (std::size_t k = 0; k + 1 < nodes.size(); ++k) {
-    const auto it = by_ends.find({nodes[k].id, nodes[k + 1].id});
-    if (it == by_ends.end())
-      return error = "not a chain: no edge from node " + std::to_string(nodes[k].id) + " to node " + std::to_string(nodes[k + 1].id), false;
-    chain.push_back({k, k + 1, it->second->T_from_to, it->second->covariance, false});
-  }
+bool chain_links(const mapping::MapReader& reader, std::vector<lc::PoseLink>& links, std::string& error) {
+  std::vector<const mapping::MapEdge*> chain;
+  if (!mapping::chain_edges(reader, chain, error)) return false;
+  for (std::size_t k = 0; k < chain.size(); ++k) links.push_back({k, k + 1, chain[k]->T_from_to, chain[k]->covariance, false});
   return true;
 }
 
@@ -120,11 +113,7 @@ int run_loopclose(const LoopCloseOptions& o) {
       load_error = st.error;
       return nullptr;
     }
-    if (!(settings.voxel_m > 0)) return std::make_shared<mapping::FeatureCloud>(std::move(node.local_map));
-    auto out = std::make_shared<mapping::FeatureCloud>(node.local_map.size());
-    loc::VoxelGrid grid(node.local_map.size());
-    grid.downsample(node.local_map, settings.voxel_m, *out);
-    return out;
+    return std::make_shared<mapping::FeatureCloud>(icp_input(std::move(node.local_map), settings.voxel_m));
   };
   lc::LoopClosingConfig c;
   c.min_separation_m = o.min_separation;

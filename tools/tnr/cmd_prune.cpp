@@ -10,7 +10,6 @@
 #include <algorithm>
 #include <fstream>
 #include <iostream>
-#include <map>
 #include <memory>
 #include <optional>
 #include <mutex>
@@ -23,11 +22,11 @@
 #include "tnr/config/config_file.hpp"
 #include "tnr/envelope_model.hpp"
 #include "tnr/envelope_rows.hpp"
+#include "tnr/icp_input.hpp"
 #include "tnr/icp_settings.hpp"
 #include "tnr/localisation/envelope/localises_screen.hpp"
 #include "tnr/localisation/prune.hpp"
 #include "tnr/localisation/prune_study.hpp"
-#include "tnr/localisation/voxel_grid.hpp"
 #include "tnr/mapping/map_store.hpp"
 #include "tnr/png_image.hpp"
 #include "tnr/prune_plot.hpp"
@@ -75,11 +74,7 @@ struct DenseMap {
       std::lock_guard lock(reader_mutex);
       if (auto s = reader.load_node(id, node); !s) throw BadInput(s.error);
     }
-    if (!(voxel_m > 0)) return std::move(node.local_map);
-    mapping::FeatureCloud out(node.local_map.size());
-    loc::VoxelGrid grid(node.local_map.size());
-    grid.downsample(node.local_map, voxel_m, out);
-    return out;
+    return icp_input(std::move(node.local_map), voxel_m);
   }
 };
 
@@ -88,15 +83,9 @@ std::string open_dense(const std::string& path, DenseMap& dense) {
   if (auto s = dense.reader.open(path); !s) return path + ": " + s.error;
   const auto& nodes = dense.reader.nodes();
   if (nodes.empty()) return path + ": the map has no nodes";
-  std::map<std::pair<std::uint32_t, std::uint32_t>, const mapping::MapEdge*> by_ends;
-  for (const auto& e : dense.reader.edges()) by_ends[{e.from, e.to}] = &e;
-  for (std::size_t i = 0; i + 1 < nodes.size(); ++i) {
-    const auto it = by_ends.find({nodes[i].id, nodes[i + 1].id});
-    if (it == by_ends.end())
-      return path + ": not a chain: no edge from node " + std::to_string(nodes[i].id) + " to node " +
-             std::to_string(nodes[i + 1].id);
-    dense.chain.push_back({it->second->T_from_to, it->second->covariance});
-  }
+  std::vector<const mapping::MapEdge*> chain;
+  if (std::string error; !mapping::chain_edges(dense.reader, chain, error)) return path + ": " + error;
+  for (const mapping::MapEdge* e : chain) dense.chain.push_back({e->T_from_to, e->covariance});
   for (const auto& n : nodes) dense.max_points = std::max<std::size_t>(dense.max_points, n.points);
   return {};
 }

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <map>
 
 #include "tnr/atomic_file.hpp"
 #include "tnr/text_fields.hpp"
@@ -117,21 +116,27 @@ bool describe_node(mapping::MapReader& reader, const loc::TaughtPath& route, std
   mapping::MapNode node;
   if (const mapping::MapStatus st = reader.load_node(info.id, node); !st) return error = st.error, false;
   for (const Descriptor d : kDescriptors) place.appearance[static_cast<std::size_t>(d)] = loc::envelope::describe(node.local_map, d);
-  const Eigen::Vector2d at = info.pose.translation().head<2>();
-  const std::size_t span = route.span_count() == reader.nodes().size() ? index : 0;
-  const double s = route.locate_in_span(at, route.locate(at).along_track, span).along_track;
-  place.curvature_per_m = route.direction_at(s, span, 1.0).curvature_per_m;
+  const NodeStation at = node_station(reader, route, index);
+  place.curvature_per_m = route.direction_at(at.along_m, at.span, 1.0).curvature_per_m;
   return true;
 }
 
+NodeStation node_station(const mapping::MapReader& reader, const loc::TaughtPath& route, std::size_t index) {
+  const Eigen::Vector2d at = reader.nodes()[index].pose.translation().head<2>();
+  const std::size_t span = route.span_count() == reader.nodes().size() ? index : 0;
+  return {span, route.locate_in_span(at, route.locate(at).along_track, span).along_track};
+}
+
 std::vector<double> chain_distances(const mapping::MapReader& reader) {
-  std::map<std::pair<std::uint32_t, std::uint32_t>, double> length;
-  for (const mapping::MapEdge& e : reader.edges()) length[{e.from, e.to}] = e.T_from_to.translation().norm();
+  std::vector<const mapping::MapEdge*> chain;
+  std::string error;
   const auto& n = reader.nodes();
+  const bool is_chain = mapping::chain_edges(reader, chain, error);
   std::vector<double> d(n.size(), 0.0);
-  for (std::size_t i = 1; i < n.size(); ++i) {
-    const auto it = length.find({n[i - 1].id, n[i].id});
-    d[i] = d[i - 1] + (it != length.end() ? it->second : (n[i].pose.translation() - n[i - 1].pose.translation()).norm());
+  for (std::size_t i = 1; i < n.size(); ++i) {  // not a chain: the nodes' own positions
+    const Eigen::Vector3d step =
+        is_chain ? Eigen::Vector3d(chain[i - 1]->T_from_to.translation()) : Eigen::Vector3d(n[i].pose.translation() - n[i - 1].pose.translation());
+    d[i] = d[i - 1] + step.norm();
   }
   return d;
 }

@@ -46,11 +46,20 @@ bool read_envelope_rows(const std::string& file, std::vector<EnvelopeRow>& rows,
 // The GP's inputs x = [a, d, c] (eq. 1) and outputs y of these rows, with descriptor `d`.
 loc::envelope::TrainingSet training_set(const std::vector<EnvelopeRow>& rows, loc::envelope::Descriptor d);
 
+// Where node `index` sits on the map's taught path: its own stretch (a pruned map has one per
+// node) and its along-track station there.
+struct NodeStation {
+  std::size_t span = 0;
+  double along_m = 0;
+};
+NodeStation node_station(const mapping::MapReader& reader, const loc::TaughtPath& route, std::size_t index);
+
 // What a row takes from its node: the appearance by every descriptor (of the local map as the
 // map stores it) and the taught path's curvature there (over 2 m of path).
 bool describe_node(mapping::MapReader& reader, const loc::TaughtPath& route, std::size_t index, EnvelopeRow& place,
                    std::string& error);
-// The distance along the chain of consecutive edges from the first node to each node.
+// The distance along the chain (mapping::chain_edges) from the first node to each node; the
+// straight lines between the nodes' positions where the map is not a chain.
 std::vector<double> chain_distances(const mapping::MapReader& reader);
 
 }  // namespace tnr::tools

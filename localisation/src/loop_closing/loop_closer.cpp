@@ -18,18 +18,35 @@ std::vector<double> route_of(const std::vector<PoseLink>& chain, std::size_t n) 
   return s;
 }
 
-// The chain's position variance between i and j, each link's translation variance plus its
-// heading variance times the route still to go (a heading error at k moves j by that lever).
-double chain_variance_m2(const std::vector<PoseLink>& chain, const std::vector<double>& s, std::size_t i, std::size_t j) {
-  double v = 0;
-  for (const PoseLink& l : chain) {
-    if (l.from < i || l.to > j || l.to != l.from + 1) continue;
-    const double lever = s[j] - s[l.to];
-    const double t = l.covariance(0, 0) + l.covariance(1, 1), yaw = l.covariance(5, 5);
-    if (std::isfinite(t) && std::isfinite(yaw)) v += t + yaw * lever * lever;
+// The chain's position variance between i and j: each link's translation variance plus its
+// heading variance times the lever still to go to j, sum_k t_k + yaw_k (s_j - s_{k+1})^2 over
+// the links k in [i, j). Prefix sums of t, yaw, yaw s and yaw s^2 make each pair O(1).
+class ChainVariance {
+ public:
+  ChainVariance(const std::vector<PoseLink>& chain, const std::vector<double>& s) : t_(s.size(), 0.0), y0_(t_), y1_(t_), y2_(t_) {
+    std::vector<double> t(s.size(), 0.0), yaw(s.size(), 0.0);  // by the link's `from`
+    for (const PoseLink& l : chain) {
+      if (l.to != l.from + 1 || l.to >= s.size()) continue;
+      const double tv = l.covariance(0, 0) + l.covariance(1, 1), yv = l.covariance(5, 5);
+      if (std::isfinite(tv) && std::isfinite(yv)) t[l.from] = tv, yaw[l.from] = yv;
+    }
+    for (std::size_t k = 0; k + 1 < s.size(); ++k) {
+      const double lever = s[k + 1];
+      t_[k + 1] = t_[k] + t[k];
+      y0_[k + 1] = y0_[k] + yaw[k];
+      y1_[k + 1] = y1_[k] + yaw[k] * lever;
+      y2_[k + 1] = y2_[k] + yaw[k] * lever * lever;
+    }
+    s_ = s;
   }
-  return v;
-}
+  double between(std::size_t i, std::size_t j) const {
+    const double sj = s_[j];
+    return (t_[j] - t_[i]) + sj * sj * (y0_[j] - y0_[i]) - 2 * sj * (y1_[j] - y1_[i]) + (y2_[j] - y2_[i]);
+  }
+
+ private:
+  std::vector<double> t_, y0_, y1_, y2_, s_;
+};
 
 }  // namespace
 
@@ -37,6 +54,7 @@ std::vector<LoopCandidate> find_loop_candidates(const std::vector<Eigen::Isometr
                                                 const std::vector<PoseLink>& chain, const LoopClosingConfig& c) {
   const std::size_t n = poses.size();
   const std::vector<double> s = route_of(chain, n);
+  const ChainVariance variance(chain, s);
   std::vector<LoopCandidate> all;
   for (std::size_t j = 0; j < n; ++j) {
     LoopCandidate best;
@@ -45,7 +63,7 @@ std::vector<LoopCandidate> find_loop_candidates(const std::vector<Eigen::Isometr
       const double d = (poses[j].translation() - poses[i].translation()).norm();
       const double between = s[j] - s[i];
       const double gate = std::max(c.gate_floor_m + c.gate_drift_per_m * between,
-                                   c.gate_sigmas * std::sqrt(chain_variance_m2(chain, s, i, j)));
+                                   c.gate_sigmas * std::sqrt(std::max(0.0, variance.between(i, j))));
       if (d <= gate && (!found || d < best.distance_m)) best = {i, j, d, gate}, found = true;
     }
     if (found) all.push_back(best);

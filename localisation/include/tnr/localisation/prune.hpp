@@ -46,8 +46,10 @@ struct PruneConfig {
   const PairScreen* screen = nullptr;
 };
 
-// LOCALISES(n_k, n_l) by ICP: k's IcpTarget built once per reference and reused over its l.
-// One per worker thread. `dense` and `clouds` must outlive it.
+// LOCALISES(n_k, n_l) by ICP: k's IcpTarget built once per reference, on its first pair that
+// runs, and reused over its l; with config.screen, the pairs it decides run nothing (a
+// reference whose pairs it all decides is never built). One per worker thread. `dense` and
+// `clouds` must outlive it.
 class LocalisesPairTester final : public PairTester {
  public:
   LocalisesPairTester(std::span<const RelativeEdge> dense, CloudSource clouds, const PruneConfig& config);
@@ -60,23 +62,9 @@ class LocalisesPairTester final : public PairTester {
   Localises localises_;
   IcpTarget target_;
   std::uint64_t seed_;
+  const PairScreen* screen_;
   std::size_t k_ = 0;
-  bool target_ready_ = false;
-};
-
-// A LocalisesPairTester behind a PairScreen: the reference is built on the first pair the
-// screen leaves to ICP.
-class ScreenedPairTester final : public PairTester {
- public:
-  ScreenedPairTester(std::span<const RelativeEdge> dense, CloudSource clouds, const PruneConfig& config);
-  void set_reference(std::size_t k) override;
-  PairVerdict test(std::size_t l) override;
-
- private:
-  LocalisesPairTester inner_;
-  const PairScreen& screen_;
-  std::size_t k_ = 0;
-  bool reference_built_ = false;
+  bool target_built_ = false, target_ready_ = false;
 };
 
 // The seed of node k's reference sub-sampling (so a reference is the same whichever worker

@@ -104,6 +104,11 @@ class MapReader {
 // dense map (none stored), its nodes' positions, which are the route there.
 std::vector<Eigen::Vector2d> taught_route(const MapReader& reader);
 
+// The chain: the edge from each node to the next, in node order (teach writes one per
+// consecutive pair; prune writes one per pair of kept nodes). False, with `error` naming the
+// first pair without one, when the map is not a chain.
+bool chain_edges(const MapReader& reader, std::vector<const MapEdge*>& chain, std::string& error);
+
 // Whole-map conveniences built on the two classes above.
 MapStatus write_map(const std::filesystem::path& path, const TopometricMap& map);
 MapStatus read_map(const std::filesystem::path& path, TopometricMap& map);
