@@ -168,6 +168,10 @@ std::vector<Section> Section::list(std::string_view key) {
 
 void Section::finish() const {
   for (const auto& kv : node_) {
+    // A key that is a list or a mapping (`[a]: 1`) has no name: as<std::string>() would throw
+    // YAML::TypedBadConversion past every caller that catches ConfigError.
+    if (kv.first.IsSequence() || kv.first.IsMap())
+      throw ConfigError(file_, path_, "a key that is not a name: " + describe(kv.first));
     const std::string k = kv.first.as<std::string>();
     if (!used_.contains(k)) throw ConfigError(file_, key_path(k), "unknown key");
   }

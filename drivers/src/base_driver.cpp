@@ -259,6 +259,7 @@ void BaseDriver::on_puma(const fw::can::Frame& frame, double now_s) noexcept {
 void BaseDriver::wheel_travel(std::size_t wheel, double travel_rad, double now_s) noexcept {
   NodeStatus& n = status_.nodes[wheel];
   n.travel_rad = travel_rad;
+  ++n.travel_frames;
   if (config_.odometry_source != BaseDriverConfig::OdometrySource::Travel) return;
   reading_[wheel] = travel_rad;
   fresh_[wheel] = true;
@@ -280,6 +281,7 @@ void BaseDriver::wheel_travel(std::size_t wheel, double travel_rad, double now_s
 
 void BaseDriver::wheel_speed(std::size_t wheel, double speed_rad_s, double now_s) noexcept {
   status_.nodes[wheel].speed_rad_s = speed_rad_s;
+  ++status_.nodes[wheel].speed_frames;
   if (config_.odometry_source != BaseDriverConfig::OdometrySource::Velocity) return;
   reading_[wheel] = speed_rad_s;
   fresh_[wheel] = true;

@@ -308,7 +308,11 @@ bool CandumpBus::write(const fw::can::Frame&) noexcept {
 }
 
 void CandumpBus::report(const char* why) noexcept {
-  ++counters_.malformed;
+  if (++counters_.malformed <= kMalformedNamed) {
+    const std::size_t used = std::strlen(first_malformed_.data());
+    std::snprintf(first_malformed_.data() + used, first_malformed_.size() - used, "%sline %llu: %s", used ? "; " : "",
+                  static_cast<unsigned long long>(line_number_), why != nullptr ? why : "malformed");
+  }
   if (batch_count_++ == 0) {
     std::snprintf(message_.data(), message_.size(), "line %llu: %s",
                   static_cast<unsigned long long>(line_number_), why != nullptr ? why : "malformed");

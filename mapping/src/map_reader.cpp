@@ -272,6 +272,13 @@ MapStatus MapReader::load_node(std::uint32_t id, MapNode& node) {
   return result;
 }
 
+MapStatus verify_nodes(MapReader& reader) {
+  MapNode scratch;
+  for (const NodeInfo& info : reader.nodes())
+    if (MapStatus s = reader.load_node(info.id, scratch); !s) return s;
+  return {};
+}
+
 MapStatus read_map(const std::filesystem::path& path, TopometricMap& map) {
   MapReader r;
   if (auto s = r.open(path); !s) return s;

@@ -2,6 +2,7 @@
 // one. SQLite's own journal is switched off for the temporary: nobody else can see it and the
 // rename is what makes the write atomic, so journalling it would only double the I/O.
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -20,6 +21,7 @@ using detail::Stmt;
 
 struct MapWriter::Impl {
   std::filesystem::path target, temporary;
+  int lock_fd = -1;  // the temporary, flock()ed while this writer lives: its mark of being in use
   Db db;
   Stmt insert_node, insert_blob, insert_edge;
   std::set<std::uint32_t> ids;
@@ -48,6 +50,29 @@ bool fsync_path(const std::filesystem::path& p, bool directory, std::string& err
   return ok;
 }
 
+// ".NAME.tmp-": the prefix of every temporary open() makes for NAME (mkstemp adds 6 characters).
+std::string temporary_prefix(const std::filesystem::path& target) {
+  std::string name = ".";  // appended, not "." + name: GCC 12 warns falsely (-Wrestrict) on that
+  name += target.filename().string();
+  name += ".tmp-";
+  return name;
+}
+
+// Removes the temporaries of earlier writers of `target` that were killed (their lock died with
+// them); a temporary whose writer still runs holds its lock and is left alone.
+void remove_stale_temporaries(const std::filesystem::path& folder, const std::filesystem::path& target) {
+  const std::string prefix = temporary_prefix(target);
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() != prefix.size() + 6 || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const int fd = ::open(entry.path().c_str(), O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) ::unlink(entry.path().c_str());
+    ::close(fd);
+  }
+}
+
 }  // namespace
 
 MapWriter::MapWriter() = default;
@@ -66,13 +91,11 @@ MapStatus MapWriter::open(const std::filesystem::path& path, const MapMetadata& 
   impl->target = path;
   // A dot-name and a suffix that is not .tnrmap: a left-over temporary is never taken for a map.
   const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
-  std::string name = ".";  // appended, not "." + name: GCC 12 warns falsely (-Wrestrict) on that
-  name += path.filename().string();
-  name += ".tmp-XXXXXX";
-  std::string pattern = (folder / name).string();
-  const int fd = ::mkstemp(pattern.data());
+  std::string pattern = (folder / (temporary_prefix(path) + "XXXXXX")).string();
+  const int fd = ::mkostemp(pattern.data(), O_CLOEXEC);
   if (fd < 0) return MapStatus::failure(errno_text("cannot create a temporary beside", path));
-  ::close(fd);
+  ::flock(fd, LOCK_EX);  // never blocks: the file is new
+  impl->lock_fd = fd;
   impl->temporary = pattern;
   impl_ = std::move(impl);  // from here on abort() removes the temporary
   Impl& w = *impl_;
@@ -212,7 +235,10 @@ MapStatus MapWriter::commit() {
   w.temporary.clear();  // renamed: nothing for abort() to remove
   const std::filesystem::path folder = w.target.has_parent_path() ? w.target.parent_path() : ".";
   const bool synced = fsync_path(folder, true, error);  // makes the rename itself durable
+  ::close(w.lock_fd);
+  const std::filesystem::path target = w.target;
   impl_.reset();
+  if (synced) remove_stale_temporaries(folder, target);
   if (!synced) return MapStatus::failure(error);
   return {};
 }
@@ -224,6 +250,7 @@ void MapWriter::abort() noexcept {
   impl_->insert_edge.finalize();
   impl_->db.close();
   if (!impl_->temporary.empty()) ::unlink(impl_->temporary.c_str());
+  if (impl_->lock_fd >= 0) ::close(impl_->lock_fd);
   impl_.reset();
 }
 

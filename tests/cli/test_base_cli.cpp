@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <numeric>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -125,6 +127,75 @@ TEST(TnrOdom, RefusesWhatIsNotALog) {
   TempDir dir;
   tnr::test::write_text(dir / "empty.log", "");
   EXPECT_EQ(run_tnr("odom '" + (dir / "empty.log").string() + "'").exit_code, 2);
+}
+
+// A log that measured nothing is not a pose: each way of measuring nothing is refused (exit 2)
+// naming its cause, never printed as 0, 0, 0 (issue #20, class 6).
+tnr::test::CommandResult odom_of(const TempDir& dir, const std::string& log, const std::string& extra = "") {
+  tnr::test::write_text(dir / "base.log", log);
+  return run_tnr("odom " + tnr::test::q(dir / "base.log") + " " + extra);
+}
+
+TEST(TnrOdom, AVelocityOnlyLogIsRefusedSayingHowToIntegrateTheSpeeds) {
+  TempDir dir;
+  std::string log;  // Lynx speed feedback (index 2) only: every wheel at 4 rad/s forward for 0.98 s
+  for (int k = 0; k < 50; ++k)
+    for (int i = 0; i < 4; ++i) {
+      char line[96];
+      std::snprintf(line, sizeof line, "(1700000000.%06d) can0 %08X#02%s\n", k * 20000, (0x7000u << 7) | kNodes[i],
+                    hex_float(static_cast<float>(4.0 * kDirections[i])).c_str());
+      log += line;
+    }
+  auto r = odom_of(dir, log);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.err.find("wheel speeds but no wheel travel: set `odometry: {source: velocity}`"), std::string::npos) << r.err;
+  // Done as it says: the speeds (4 rad/s over 49 intervals of 20 ms) integrate to the distance.
+  tnr::test::write_text(dir / "velocity.yaml", "odometry:\n  source: velocity\n");
+  r = odom_of(dir, log, "--json --config " + tnr::test::q(dir / "velocity.yaml"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NEAR(nlohmann::json::parse(r.out)["final"]["x"].get<double>(), 4.0 * 0.98 * kRadius, 1e-4);
+}
+
+TEST(TnrOdom, AControllerSilentForTheWholeLogIsNamed) {
+  TempDir dir;
+  const auto r = odom_of(dir, lynx_log(4.0, 4.0, 1.0, [](double, int node) { return node == 3; }));
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.err.find("no feedback from the rear right (id 104) controller in the whole log"), std::string::npos) << r.err;
+}
+
+TEST(TnrOdom, ALogWhoseEveryTravelFrameIsMalformedIsRefused) {
+  TempDir dir;
+  std::string log = lynx_log(4.0, 4.0, 1.0);
+  for (std::size_t at = log.find('\n'); at != std::string::npos; at = log.find('\n', at + 3)) log.insert(at, "00");  // 6 bytes
+  const auto r = odom_of(dir, log);
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.err.find("no wheel travel frame could be read (204 frames of the wrong length)"), std::string::npos) << r.err;
+}
+
+TEST(TnrOdom, ATimeReversedLogIsRefusedNotDrivenBackwards) {
+  TempDir dir;
+  const std::string log = lynx_log(4.0, 4.0, 1.0);
+  std::vector<std::string> lines;
+  for (std::size_t a = 0, b; (b = log.find('\n', a)) != std::string::npos; a = b + 1) lines.push_back(log.substr(a, b - a + 1));
+  const auto r = odom_of(dir, std::accumulate(lines.rbegin(), lines.rend(), std::string()));
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.err.find("the log's clock steps back"), std::string::npos) << r.err;
+}
+
+TEST(TnrOdom, RepeatedControllerIdsInTheConfigAreRefusedNamingTheKey) {
+  TempDir dir;
+  tnr::test::write_text(dir / "dup.yaml", "nodes: [101, 102, 102, 104]\n");
+  const auto r = odom_of(dir, lynx_log(4.0, 4.0, 1.0), "--config " + tnr::test::q(dir / "dup.yaml"));
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.err.find("dup.yaml: nodes: each wheel needs its own controller id (102 is given twice)"), std::string::npos) << r.err;
+}
+
+TEST(TnrOdom, AControllerSilentFromHalfWayIsWarnedOfWithTheTimeItStopped) {
+  TempDir dir;
+  const auto r = odom_of(dir, lynx_log(4.0, 4.0, 3.0, [](double t, int node) { return node == 1 && t > 1.0; }));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("warning: the odometry ends at 1.0"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("feedback_lost"), std::string::npos) << r.err;
 }
 
 TEST(TnrBase, DriveOnTheModelFollowsTheCommandAndStops) {

@@ -158,10 +158,11 @@ TEST_F(TeachRepeatCli, PrunedMapStillLocalisesTheRepeatAtItsOffset) {
   EXPECT_EQ(ej["wrong"].get<int>(), 0);
 }
 
-// Ctrl-C ends a teach the way an operator ends a live one: replayed at its recorded pace (as a
-// live pass arrives), SIGINT after 3 s of the 10 s route commits the nodes so far as a valid map;
-// a repeat stopped the same way keeps every TRAJ.csv row written.
-TEST_F(TeachRepeatCli, CtrlCCommitsTheRouteSoFar) {
+// Ctrl-C ends a replayed teach early: with --keep-partial, the way an operator ends a live one
+// (replayed at its recorded pace, as a live pass arrives), SIGINT after 5 s of the 10 s route
+// commits the nodes so far as a valid map; a repeat stopped the same way keeps every TRAJ.csv
+// row written and exits 1 (a replay that did not reach its end: test_pass_integrity_cli.cpp).
+TEST_F(TeachRepeatCli, CtrlCWithKeepPartialCommitsTheRouteSoFar) {
   ASSERT_EQ(teach_->exit_code, 0) << teach_->err;
   const int full_nodes = json_of(*teach_)["nodes"].get<int>();
   const auto start = std::chrono::steady_clock::now();
@@ -169,12 +170,13 @@ TEST_F(TeachRepeatCli, CtrlCCommitsTheRouteSoFar) {
   // 3 s was once only 5 scans and 1 node (the start-up alone takes a second there).
   auto r = tnr::test::run_shell("timeout --preserve-status -s INT 5 " + tnr::test::quoted_tnr_path() + " teach --lidar pcap://" +
                                 d() + "/teach/lidar.pcap --base candump://" + d() + "/teach/base.candump --out " + d() +
-                                "/partial.tnrmap --speed 1 --json");
+                                "/partial.tnrmap --speed 1 --json --keep-partial");
   const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_LT(took, 9.5);  // the 10 s capture was not played to its end
   const auto t = json_of(r);
   EXPECT_TRUE(t["stopped"].get<bool>());
+  EXPECT_FALSE(t["complete"].get<bool>());
   EXPECT_GE(t["nodes"].get<int>(), 2);
   EXPECT_LT(t["nodes"].get<int>(), full_nodes);
   const auto i = run_tnr("inspect " + d() + "/partial.tnrmap --json");
@@ -184,7 +186,8 @@ TEST_F(TeachRepeatCli, CtrlCCommitsTheRouteSoFar) {
   r = tnr::test::run_shell("timeout --preserve-status -s INT 5 " + tnr::test::quoted_tnr_path() + " repeat --map " + d() +
                            "/dense.tnrmap --lidar pcap://" + d() + "/repeat/lidar.pcap --base candump://" + d() +
                            "/repeat/base.candump --out " + d() + "/partial.csv --speed 1 --json");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("stopped by a signal"), std::string::npos) << r.err;
   const auto j = json_of(r);
   EXPECT_TRUE(j["stopped"].get<bool>());
   EXPECT_GT(j["scans"].get<int>(), 5);

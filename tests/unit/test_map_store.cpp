@@ -327,11 +327,35 @@ TEST(MapStore, KillMidWriteLeavesThePreviousMapIntact) {
   EXPECT_FALSE(t.ok());
   EXPECT_FALSE(t.error.empty());
 
-  // And a later write still replaces the map.
+  // And a later write still replaces the map, and clears the killed writer's temporary.
   ASSERT_TRUE(write_map(path, make_map(2, 50)).ok());
   MapReader r;
   ASSERT_TRUE(r.open(path).ok());
   EXPECT_EQ(r.nodes().size(), 2u);
+  EXPECT_FALSE(std::filesystem::exists(temporary));
+}
+
+// Temporaries are cleared only when their writer is gone: one still writing holds its lock.
+TEST(MapStore, ASuccessfulWriteClearsStaleTemporariesButNotALiveWritersOrOtherFiles) {
+  tnr::test::TempDir dir;
+  const auto path = dir / "route.tnrmap";
+  tnr::test::write_text(dir / ".route.tnrmap.tmp-Ab12Cd", "a killed writer's");  // nobody holds it
+  tnr::test::write_text(dir / ".route.tnrmap.tmp-notmine", "not tnr's naming");
+  tnr::test::write_text(dir / ".other.tnrmap.tmp-Ab12Cd", "another map's");
+  MapWriter live;
+  ASSERT_TRUE(live.open(path, make_map(1, 1).metadata).ok());
+  const std::filesystem::path live_temporary = live.temporary_path();
+  ASSERT_TRUE(write_map(path, make_map(2, 50)).ok());
+  EXPECT_FALSE(std::filesystem::exists(dir / ".route.tnrmap.tmp-Ab12Cd"));
+  EXPECT_TRUE(std::filesystem::exists(live_temporary));
+  EXPECT_TRUE(std::filesystem::exists(dir / ".route.tnrmap.tmp-notmine"));
+  EXPECT_TRUE(std::filesystem::exists(dir / ".other.tnrmap.tmp-Ab12Cd"));
+  // The live writer finishes as if nothing happened.
+  ASSERT_TRUE(live.add_node(make_map_node(0, 10, 0)).ok());
+  ASSERT_TRUE(live.commit().ok());
+  MapReader r;
+  ASSERT_TRUE(r.open(path).ok());
+  EXPECT_EQ(r.nodes().size(), 1u);
 }
 
 TEST(MapStore, RealisticNodeIsCompact) {

@@ -167,7 +167,7 @@ std::string status_json(const RunStatus& s, double now_utc_s) {
                             {"scan_to_pose_max_ms", s.scan_to_pose_max_ms},
                             {"uptime_s", s.started_utc_s > 0 ? now_utc_s - s.started_utc_s : 0.0},
                             {"age_s", s.updated_utc_s > 0 ? now_utc_s - s.updated_utc_s : -1.0}};
-  return j.dump();
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace tnr::runtime

@@ -45,6 +45,10 @@ BaseSettings load_base_settings(const std::filesystem::path& file) {
   if (root.has("nodes")) {
     const auto ids = root.integer_list("nodes", 4, 1, puma ? 63 : 127);
     for (std::size_t i = 0; i < 4; ++i) d.nodes[i] = static_cast<std::uint8_t>(ids[i]);
+    for (std::size_t i = 0; i < 4; ++i)
+      for (std::size_t k = i + 1; k < 4; ++k)
+        if (ids[i] == ids[k])
+          root.error("nodes", "each wheel needs its own controller id (" + std::to_string(ids[i]) + " is given twice)");
   }
   if (root.has("directions")) {
     const auto dirs = root.integer_list("directions", 4, -1, 1);

@@ -1,6 +1,7 @@
 #include "tnr/capture_decode.hpp"
 
 #include <chrono>
+#include <cstdio>
 
 namespace tnr::tools {
 
@@ -40,6 +41,28 @@ bool decode_capture(const std::string& uri, const LidarSettings& settings, doubl
   return true;
 }
 
+namespace {
+
+// The sentence as it came, with bytes outside ASCII written \xHH: serial noise on the GPS line is
+// shown, never fatal to the JSON (control characters, "\r\n", are JSON's to escape).
+std::string printable(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char ch : text) {
+    const auto b = static_cast<unsigned char>(ch);
+    if (b < 0x7f) {
+      out.push_back(ch);
+    } else {
+      char hex[5];
+      std::snprintf(hex, sizeof hex, "\\x%02x", b);
+      out += hex;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 nlohmann::json to_json(const CaptureSummary& s) {
   nlohmann::json j;
   j["frames"] = s.source.frames;
@@ -74,7 +97,7 @@ nlohmann::json to_json(const CaptureSummary& s) {
                      {"accel_x_m_s2", si.accel_x_m_s2},
                      {"accel_y_m_s2", si.accel_y_m_s2}});
     }
-    j["last_position"] = {{"stamp_s", s.position.stamp_s}, {"nmea", std::string(p.sentence())}, {"imu", imu}};
+    j["last_position"] = {{"stamp_s", s.position.stamp_s}, {"nmea", printable(p.sentence())}, {"imu", imu}};
     if (s.position.nmea_ok > 0) {
       const auto& g = s.position.gprmc;
       j["last_position"]["gprmc"] = {{"valid_fix", g.valid_fix},       {"latitude_deg", g.latitude_deg},

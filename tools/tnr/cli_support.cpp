@@ -19,6 +19,18 @@ int fail(std::string_view command, int code, std::string_view reason) {
   return code;
 }
 
+void warn(std::string_view command, std::string_view message) {
+  std::cerr << "tnr " << command << ": warning: " << message << '\n';
+}
+
+std::string with_path(const std::string& path, const std::string& error) {
+  return error.find(path) != std::string::npos ? error : path + ": " + error;
+}
+
+void print_json(const nlohmann::json& j, int indent) {
+  std::cout << j.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
+}
+
 std::string non_finite_option(CLI::App& app) {
   for (const CLI::Option* opt : app.get_options()) {
     if (opt->count() == 0) continue;

@@ -1,6 +1,7 @@
 #pragma once
 // Shared plumbing of the `tnr` subcommands: exit codes, one-line errors, registration.
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 #include <functional>
 #include <initializer_list>
 #include <string>
@@ -21,6 +22,15 @@ using CommandList = std::vector<Command>;
 
 // Prints "tnr <command>: <reason>" on stderr (one line) and returns `code`.
 int fail(std::string_view command, int code, std::string_view reason);
+// Prints "tnr <command>: warning: <message>" on stderr (one line).
+void warn(std::string_view command, std::string_view message);
+
+// "PATH: error", unless the error already names the path (a map error says which map).
+std::string with_path(const std::string& path, const std::string& error);
+
+// Prints `j` on stdout. Bytes that are not UTF-8 (serial noise in a GPRMC sentence, a path) are
+// replaced by U+FFFD instead of throwing after the work was written: the exit code stays true.
+void print_json(const nlohmann::json& j, int indent = -1);
 
 // The first option given to `app` or a parsed subcommand whose value (or a comma-separated
 // field of it) reads whole as a number that is not finite: "nan", "inf", "1e999" (CLI11's range

@@ -183,10 +183,13 @@ CloudFile read_ply(const Bytes& data) {
   PlyCursor cur(data, body, encoding);
   std::vector<double> row;
   for (const auto& e : elements) {
+    // Rows without properties take no bytes: nothing to read, however many the header claims
+    // (looping over a claimed 10^14 of them would hang).
+    if (e.properties.empty()) continue;
     const bool is_vertex = &e == vertex;
     // Each row takes at least one byte (binary) or two (ascii: a digit and a blank): a count
     // beyond that is a lie, refused before it can size anything.
-    if (!e.properties.empty() && e.count > cur.remaining())
+    if (e.count > cur.remaining())
       return c.error = "PLY: element '" + e.name + "' claims " + std::to_string(e.count) + " rows, more than the data holds", c;
     if (is_vertex) c.points.reserve(static_cast<std::size_t>(e.count));
     row.assign(e.properties.size(), 0.0);
@@ -195,7 +198,8 @@ CloudFile read_ply(const Bytes& data) {
         const auto& p = e.properties[k];
         double v = 0;
         if (p.is_list) {
-          if (!cur.next(p.count_type, v) || v < 0 || v > static_cast<double>(cur.remaining()))
+          // Negated: an ascii count may be "nan", which no comparison refuses (and no cast takes).
+          if (!cur.next(p.count_type, v) || !(v >= 0 && v <= static_cast<double>(cur.remaining())))
             return c.error = "PLY: truncated or bad list in element '" + e.name + "' row " + std::to_string(r), c;
           const auto n = static_cast<std::uint64_t>(v);
           for (std::uint64_t j = 0; j < n; ++j)
@@ -350,6 +354,9 @@ CloudFile read_pcd(const Bytes& data) {
     std::memcpy(&packed, raw, 4);  // little-endian, as PCL writes it on x86 / aarch64
     std::memcpy(&size, raw + 4, 4);
     if (packed > raw_len - 8) return c.error = "PCD: truncated: compressed data shorter than its header says", c;
+    // LZF expands at most 88:1 (a 3-byte back reference writes 264 bytes): a larger claim is a
+    // lie, refused before it can allocate up to 4 GiB.
+    if (size > 88 * static_cast<std::uint64_t>(packed)) return c.error = "PCD: uncompressed size impossible for the compressed size", c;
     if (point_bytes != 0 && size / point_bytes < points) return c.error = "PCD: uncompressed size smaller than POINTS x point size", c;
     if (size != points * point_bytes) return c.error = "PCD: uncompressed size is not POINTS x point size", c;
     unpacked.resize(size);

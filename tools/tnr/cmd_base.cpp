@@ -90,7 +90,7 @@ int run_base_status(const BaseOptions& o) {
   }
   const nlohmann::json j = status_json(driver);
   if (o.json) {
-    std::cout << j.dump() << '\n';
+    print_json(j);
   } else {
     std::printf("base: %s, faults %s, e-stop %s, bus %s, battery %.1f V\n", j["state"].get<std::string>().c_str(),
                 j["faults"].get<std::string>().c_str(), driver.status().estop ? "ENGAGED" : "released",
@@ -187,7 +187,7 @@ int run_drive(const BaseOptions& o) {
     j["interrupted"] = interrupted;
     j["frames_out"] = bus.counters().frames_out;
     j["write_failures"] = bus.counters().write_failures;
-    std::cout << j.dump() << '\n';
+    print_json(j);
   } else {
     std::printf("drove %.2f s at v %.2f m/s, w %.2f rad/s%s: x %.3f m, y %.3f m, yaw %.3f rad\n", driven, o.v, o.w,
                 interrupted ? " (interrupted)" : "", p.x - start_pose.x, p.y - start_pose.y, p.yaw - start_pose.yaw);

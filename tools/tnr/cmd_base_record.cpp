@@ -125,7 +125,7 @@ int run_base_record(const BaseRecordOptions& o) {
         {"record_seconds", frames > 0 ? last_stamp - first_stamp : 0.0},
         {"interrupted", interrupted},
     };
-    std::cout << j.dump() << '\n';
+    print_json(j);
   } else {
     std::cout << "recorded " << frames << " CAN frames (" << error_frames << " error frames) in " << elapsed
               << " s to " << o.out;

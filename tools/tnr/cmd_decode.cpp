@@ -76,7 +76,7 @@ int run_decode(const DecodeOptions& o) {
     j["out"] = o.out;
     j["format"] = o.format;
     j["files"] = sink.written;
-    std::cout << j.dump() << '\n';
+    print_json(j);
   } else {
     std::cout << "decoded " << summary.source.data_packets << " data packets into " << summary.assembler.scans
               << " scans (" << summary.assembler.complete_scans << " complete), " << summary.assembler.points

@@ -101,7 +101,7 @@ int run_capture_demo(const DemoOptions& o) {
                        {"gaps", l.info.gaps},
                        {"end", fw::to_string(l.info.end)}});
     j["per_scan"] = scans;
-    std::cout << j.dump(2) << '\n';
+    print_json(j, 2);
     return kExitOk;
   }
   std::printf("tnr demo: decoding %s\n", o.capture.c_str());
@@ -328,7 +328,7 @@ int run_demo(const DemoOptions& o) {
                         {"drive_eval", drive_eval},
                         {"seconds", {{"simulate", t_sim_teach + t_sim_repeat}, {"teach", t_teach}, {"prune", t_prune}, {"repeat", t_repeat},
                                      {"drive", t_drive}}}};
-    std::cout << j.dump(2) << '\n';
+    print_json(j, 2);
     return kExitOk;
   }
   auto num = [](const nlohmann::json& j, const char* k) { return j.contains(k) && j[k].is_number() ? j[k].get<double>() : 0.0; };

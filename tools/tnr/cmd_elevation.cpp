@@ -185,7 +185,7 @@ int run_elevation(const ElevationOptions& o) {
     j["time_ms"] = insert_ms + classify_ms;
     j["out"] = o.out;
     if (!o.png.empty()) j["png"] = o.png;
-    std::cout << j.dump() << '\n';
+    print_json(j);
   } else {
     std::cout << "mapped " << st.inserted << " of " << cloud.points.size() << " points into " << map.observed_cells()
               << " cells (" << map.cells_per_side() << " x " << map.cells_per_side() << " at " << map.config().resolution_m

@@ -97,7 +97,7 @@ int run_envelope_pairs(const EnvelopeOptions& o) {
   std::size_t ok = 0;
   for (const auto& r : rows) ok += r.success;
   const nlohmann::json j = {{"rows", rows.size()}, {"successes", ok}, {"nodes", places.size()}, {"out", o.out}, {"target", "localises"}};
-  if (o.json) std::cout << j.dump(2) << '\n';
+  if (o.json) print_json(j, 2);
   else std::printf("tnr envelope data: %zu LOCALISES pairs (%zu localise) from %zu references -> %s\n", rows.size(), ok, places.size(), o.out.c_str());
   return kExitOk;
 }
@@ -140,7 +140,7 @@ int run_envelope_data(const EnvelopeOptions& o) {
   std::size_t ok = 0;
   for (const auto& r : rows) ok += r.success;
   const nlohmann::json j = {{"rows", rows.size()}, {"successes", ok}, {"nodes", places.size()}, {"out", o.out}};
-  if (o.json) std::cout << j.dump(2) << '\n';
+  if (o.json) print_json(j, 2);
   else std::printf("tnr envelope data: %zu rows (%zu successes) over %zu nodes -> %s\n", rows.size(), ok, places.size(), o.out.c_str());
   return kExitOk;
 }
@@ -190,7 +190,7 @@ int run_envelope_train(const EnvelopeOptions& o) {
                             {"log_marginal_likelihood", m.log_likelihood}, {"evaluations", fit->evaluations},
                             {"start_optima", fit->start_optima}, {"success_quality", m.success_quality},
                             {"seconds", seconds}, {"out", o.out}};
-  if (o.json) std::cout << j.dump(2) << '\n';
+  if (o.json) print_json(j, 2);
   else std::printf("tnr envelope train: %zu rows (%s), log marginal likelihood %.2f, l_a %.3g l_d %.3g l_c %.3g sigma_f %.3g sigma_n %.3g (%.1f s) -> %s\n",
                    rows.size(), o.descriptor.c_str(), m.log_likelihood, m.theta.l_a, m.theta.l_d, m.theta.l_c, m.theta.sigma_f,
                    m.theta.sigma_n, seconds, o.out.c_str());
@@ -349,7 +349,7 @@ int run_envelope_predict(const EnvelopeOptions& o_in) {
                             {"nodes_on_path", on_path}, {"corridor_left_mean_m", left}, {"corridor_right_mean_m", right},
                             {"corridor_narrowest_m", nodes.empty() ? 0.0 : narrowest}, {"seconds", seconds},
                             {"out", o.out}, {"png", o.png}, {"map_out", o.write_map}};
-  if (o.json) std::cout << j.dump(2) << '\n';
+  if (o.json) print_json(j, 2);
   else std::printf("tnr envelope predict: %zu nodes x %zu offsets; corridor at P >= %.2f: left %.2f m, right %.2f m on average, "
                    "%zu of %zu nodes localise on the path (%.1f s) -> %s\n",
                    nodes.size(), offsets.size(), level, left, right, on_path, nodes.size(), seconds, o.out.c_str());
@@ -384,7 +384,7 @@ int run_envelope_eval(const EnvelopeOptions& o) {
   const nlohmann::json j = {{"f1", f1}, {"precision", precision}, {"recall", recall}, {"rmse", rmse}, {"n", rows.size()},
                             {"true_positives", tp}, {"false_positives", fp}, {"false_negatives", fn}, {"true_negatives", tn},
                             {"success_quality", m.success_quality}, {"descriptor", std::string(env::to_string(m.descriptor))}};
-  if (o.json) std::cout << j.dump(2) << '\n';
+  if (o.json) print_json(j, 2);
   else std::printf("tnr envelope eval: F1 %.3f (precision %.3f, recall %.3f), RMSE of y %.4f over %zu rows\n", f1, precision,
                    recall, rmse, rows.size());
   return kExitOk;

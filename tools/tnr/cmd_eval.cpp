@@ -98,7 +98,7 @@ int run_eval(const EvalOptions& o) {
                       {"map_frame_error_mean_m", map_sum * k},
                       {"map_frame_error_max_m", map_max}};
   if (o.json) {
-    std::cout << j.dump(2) << '\n';
+    print_json(j, 2);
   } else {
     std::printf("tnr eval: %zu of %zu scans localised (%zu lost, %zu wrong by more than %.2f m)\n", localised, traj.size(),
                 lost, wrong, o.max_error);

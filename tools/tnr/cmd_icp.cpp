@@ -141,7 +141,7 @@ int run_icp(const IcpOptions& o) {
     j["class_aware"] = cfg.class_aware;
     j["metric"] = std::string(loc::to_string(cfg.metric));
     j["preset"] = settings.preset;
-    std::cout << j.dump() << '\n';
+    print_json(j);
   } else {
     std::cout << format_transform(r.T_target_source.matrix());
     std::cerr << "tnr icp: " << loc::to_string(r.status) << " after " << r.iterations << " iterations, "

@@ -99,7 +99,7 @@ int run_inspect(const InspectOptions& o) {
       j["last_time_s"] = reader.nodes().back().time_s;
     }
     j["metadata"] = kv;
-    std::cout << j.dump() << '\n';
+    print_json(j);
     return kExitOk;
   }
   std::cout << o.map << ": tnrmap format " << reader.format_version() << ", " << nodes << " nodes, "

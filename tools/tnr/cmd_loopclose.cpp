@@ -148,11 +148,11 @@ int run_loopclose(const LoopCloseOptions& o) {
                        {"reason", v.reason}, {"inlier_ratio", v.inlier_ratio}, {"residual_m", v.residual_m},
                        {"correction_m", v.correction_m}});
     rep["loops"] = std::move(loops);
-    if (!write_file_atomically(o.report, rep.dump(1) + "\n", error)) return fail(name, kExitRuntime, error);
+    if (!write_file_atomically(o.report, rep.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n", error)) return fail(name, kExitRuntime, error);
   }
   if (!o.plot.empty() && !poses.empty())
     if (const auto e = loop_plot(poses, r).write(o.plot); !e.empty()) return fail(name, kExitRuntime, e);
-  if (o.json) std::cout << j.dump() << '\n';
+  if (o.json) print_json(j);
   else
     std::printf("tnr loopclose: %zu loop links (%zu refused), %zu links, %d outer iterations, largest correction %.3f m, "
                 "start-end gap %.3f -> %.3f m (%.1f s) -> %s\n",

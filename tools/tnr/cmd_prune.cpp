@@ -349,7 +349,7 @@ int run_prune(PruneOptions& o) {
         return v;
       }();
       std::ofstream f(o.report);
-      f << rep.dump(1) << '\n';
+      f << rep.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
       if (!f) return fail(kName, kExitRuntime, "cannot write " + o.report);
     }
     if (!o.plot.empty()) {
@@ -359,7 +359,7 @@ int run_prune(PruneOptions& o) {
       if (auto e = img.write(o.plot); !e.empty()) return fail(kName, kExitRuntime, e);
     }
     if (o.json) {
-      std::cout << summary.dump() << '\n';
+      print_json(summary);
     } else {
       std::cout << o.out << ": kept " << r.kept.size() << " of " << nodes.size() << " nodes ("
                 << prune_plot::fmt("%.1f", 100.0 * summary["fraction_kept"].get<double>()) << " %), "

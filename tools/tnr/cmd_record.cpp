@@ -132,7 +132,7 @@ int run_record(const RecordOptions& o) {
         {"record_seconds", records > 0 ? tally.last_stamp - tally.first_stamp : 0.0},
     };
     if (live) j["kernel_drops"] = udp->kernel_drops();
-    std::cout << j.dump() << '\n';
+    print_json(j);
   } else {
     std::cout << "recorded " << records << " lidar datagrams (" << tally.data << " data, " << tally.position
               << " position) in " << elapsed << " s to " << o.out << "\n  skipped: " << c.foreign_sender

@@ -30,6 +30,7 @@ struct RepeatOptions {
   double speed = 0;
   bool json = false;
   bool drive = false;
+  bool keep_partial = false;
   double offset = 0, max_speed = 0, off_path = 0;
   int laps = 1;
 };
@@ -104,7 +105,11 @@ int run_repeat(const RepeatOptions& o) {
   const LidarSettings& lidar = settings.lidar;
   const BaseSettings& base = settings.base;
   mapping::MapReader reader;
-  if (const mapping::MapStatus st = reader.open(o.map); !st) return fail(name, kExitUsage, st.error);
+  if (const mapping::MapStatus st = reader.open(o.map); !st) return fail(name, kExitUsage, with_path(o.map, st.error));
+  // Every node read whole before the first scan: a damaged node found half-way down the route
+  // would leave the robot without a map there.
+  if (const mapping::MapStatus st = mapping::verify_nodes(reader); !st)
+    return fail(name, kExitUsage, with_path(o.map, st.error) + ": refused before the pass");
   ellipsoid_from_map(reader.metadata(), s.repeat);
   // A replay waits for the prefetched next node (deterministic); live, a switch is deferred.
   s.repeat.wait_for_next_node = is_capture_uri(o.lidar) && is_capture_uri(o.base);
@@ -180,6 +185,8 @@ int run_repeat(const RepeatOptions& o) {
   if (o.json) {
     nlohmann::json j = {{"out", o.out},
                         {"map", o.map},
+                        {"complete", pass.complete()},
+                        {"incomplete", pass.incomplete},
                         {"scans", c.scans},
                         {"localised", c.localised},
                         {"rejected", c.rejected},
@@ -187,23 +194,34 @@ int run_repeat(const RepeatOptions& o) {
                         {"localised_fraction", share},
                         {"node_switches", c.node_switches},
                         {"switches_deferred", c.switches_deferred},
+                        {"load_failures", c.load_failures},
                         {"nodes", reader.nodes().size()},
                         {"mean_abs_cross_track_m", c.localised ? cross_abs_sum / static_cast<double>(c.localised) : 0.0},
                         {"scan_ms_mean", rows ? ms_sum / static_cast<double>(rows) : 0.0},
                         {"scan_ms_max", ms_max},
                         {"skipped", pass.scans_without_odometry},
+                        {"base_faults", fault_names(pass.base_faults)},
+                        {"base_malformed_lines", pass.base_malformed_lines},
                         {"seconds", seconds},
                         {"stopped", pass.stopped},
                         {"warning", pass.error}};
-    std::cout << j.dump(2) << '\n';
+    print_json(j, 2);
   } else {
     std::printf("tnr repeat: %llu scans, %.1f %% localised (%llu rejected, %llu lost), %llu node switches over %zu nodes; %.1f ms per scan (max %.1f) -> %s\n",
                 static_cast<unsigned long long>(c.scans), 100 * share, static_cast<unsigned long long>(c.rejected),
                 static_cast<unsigned long long>(c.lost), static_cast<unsigned long long>(c.node_switches),
                 reader.nodes().size(), rows ? ms_sum / static_cast<double>(rows) : 0.0, ms_max, o.out.c_str());
-    if (pass.stopped) std::printf("stopped by a signal\n");
-    if (!pass.error.empty()) std::printf("warning: %s\n", pass.error.c_str());
+    if (pass.stopped && pass.complete()) std::printf("stopped by a signal\n");
+    if (!pass.error.empty() && pass.complete()) std::printf("warning: %s\n", pass.error.c_str());
   }
+  if (c.load_failures > 0)
+    warn(name, std::to_string(c.load_failures) + " node loads failed during the pass (the localiser stayed on its node)");
+  warn_pass_inputs(name, pass);
+  if (pass.complete()) return kExitOk;
+  const std::string ended = "the pass ended early: " + pass.incomplete + "; " + o.out + " holds the " +
+                            std::to_string(rows) + " scans up to there";
+  if (!o.keep_partial) return fail(name, kExitRuntime, ended);
+  warn(name, ended + " (--keep-partial)");
   return kExitOk;
 }
 
@@ -222,6 +240,9 @@ void add_repeat_command(CLI::App& root, CommandList& commands) {
   app->add_option("--speed", o->speed, "Capture replay speed: 0 = as fast as possible, 1 = recorded pace (live sources ignore it)")
       ->check(CLI::Range(0.0, 1000.0));
   app->add_flag("--json", o->json, "Print the summary as one JSON object");
+  app->add_flag("--keep-partial", o->keep_partial,
+                "Exit 0 for a pass that ended early (a damaged or cut capture, the odometry lost, a replay stopped "
+                "by a signal): TRAJ.csv holds its scans either way, the reason goes to stderr");
   app->add_flag("--drive", o->drive,
                 "Closed loop: drive the taught path (live sources: udp:// lidar, can:// or slcan+udp:// base); exit 0 "
                 "only when the route was completed");

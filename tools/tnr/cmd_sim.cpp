@@ -144,7 +144,7 @@ int simulate_route_files(const SimRequest& o, nlohmann::json& meta_out, std::str
                          {"ground_truth_rows", route.truth.size()}};
   {
     std::ofstream m(dir / "meta.json");
-    m << meta.dump(2) << '\n';
+    m << meta.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << '\n';
     if (!m) return fail(name, kExitRuntime, "cannot write " + (dir / "meta.json").string());
   }
   meta["wall_seconds"] = wall;
@@ -288,7 +288,7 @@ int run_serve(const SimRequest& o) {
   const sim::RobotServerTotals t = server->totals();
   if (o.json) {
     std::ifstream in(std::filesystem::path(o.out) / "meta.json");
-    std::cout << nlohmann::json::parse(in, nullptr, false).dump() << '\n';
+    print_json(nlohmann::json::parse(in, nullptr, false));
   } else {
     std::printf("served %.1f s of %s (seed %llu): %.2f m driven, %llu lidar packets sent (%llu withheld), "
                 "%llu CAN frames in, %llu out -> %s\n",
@@ -321,7 +321,7 @@ int run_sim(const SimRequest& o) {
   if (const int code = simulate_route_files(o, meta, error); code != kExitOk) return fail("sim", code, error);
   const double sim_seconds = meta["seconds"].get<double>();
   if (o.json) {
-    std::cout << meta.dump() << '\n';
+    print_json(meta);
   } else {
     std::printf("simulated %.1f s of %s (%s pass, offset %.2f m, seed %llu): %.1f m driven, %llu lidar packets, "
                 "%llu CAN frames -> %s (%.1fx real time)\n",

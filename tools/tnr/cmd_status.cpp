@@ -91,7 +91,7 @@ int run_status(const StatusOptions& o) {
   const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
   if (j.is_discarded() || !j.is_object() || !j.contains("state"))
     return fail("status", kExitRuntime, path + " answered what is not a tnr status: " + line.substr(0, 80));
-  if (o.json) std::cout << j.dump() << '\n';
+  if (o.json) print_json(j);
   else print_human(j);
   return kExitOk;
 }

@@ -26,6 +26,7 @@ struct TeachOptions {
   std::string lidar, base, out, config, lidar_config, base_config;
   double speed = 0;
   bool json = false;
+  bool keep_partial = false;
 };
 
 std::string utc_now_iso8601() {
@@ -121,11 +122,20 @@ int run_teach(const TeachOptions& o) {
   if (!store_error.empty()) return fail(name, kExitRuntime, store_error);
   const loc::TeachCounters& c = teach.counters();
   if (c.nodes == 0) return fail(name, kExitRuntime, "no node was made: no scan with odometry in the inputs");
-  if (const mapping::MapStatus st = writer.commit(); !st) return fail(name, kExitRuntime, st.error);
+  // A pass that did not read its whole input is not the route: its map is kept only when asked.
+  const bool commit = pass.complete() || o.keep_partial;
+  if (commit) {
+    if (const mapping::MapStatus st = writer.commit(); !st) return fail(name, kExitRuntime, st.error);
+  } else {
+    writer.abort();
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
   if (o.json) {
     nlohmann::json j = {{"out", o.out},
+                        {"written", commit},
+                        {"complete", pass.complete()},
+                        {"incomplete", pass.incomplete},
                         {"scans", c.scans},
                         {"nodes", c.nodes},
                         {"edges", c.nodes - 1},
@@ -135,21 +145,29 @@ int run_teach(const TeachOptions& o) {
                         {"target_waits", c.target_waits},
                         {"skipped", c.skipped + pass.scans_without_odometry},
                         {"odometry_samples", pass.odometry_samples},
+                        {"base_faults", fault_names(pass.base_faults)},
+                        {"base_malformed_lines", pass.base_malformed_lines},
                         {"scan_ms_mean", timed_scans ? scan_ms_sum / static_cast<double>(timed_scans) : 0.0},
                         {"scan_ms_max", scan_ms_max},
                         {"seconds", seconds},
                         {"stopped", pass.stopped},
                         {"lidar", to_json(pass.lidar)},
                         {"warning", pass.error}};
-    std::cout << j.dump(2) << '\n';
+    print_json(j, 2);
   } else {
     std::printf("tnr teach: %llu nodes over %.1f m from %llu scans (ICP accepted %llu, odometry only %llu, skipped %llu) in %.1f s -> %s\n",
                 static_cast<unsigned long long>(c.nodes), c.distance_m, static_cast<unsigned long long>(c.scans),
                 static_cast<unsigned long long>(c.icp_accepted), static_cast<unsigned long long>(c.odometry_only),
-                static_cast<unsigned long long>(c.skipped + pass.scans_without_odometry), seconds, o.out.c_str());
-    if (pass.stopped) std::printf("stopped by a signal: the map holds the route up to that point\n");
-    if (!pass.error.empty()) std::printf("warning: %s\n", pass.error.c_str());
+                static_cast<unsigned long long>(c.skipped + pass.scans_without_odometry), seconds,
+                commit ? o.out.c_str() : "not written");
+    if (pass.stopped && pass.complete()) std::printf("stopped by a signal: the map holds the route up to that point\n");
+    if (!pass.error.empty() && pass.complete()) std::printf("warning: %s\n", pass.error.c_str());
   }
+  warn_pass_inputs(name, pass);
+  if (!pass.complete() && !o.keep_partial)
+    return fail(name, kExitRuntime, "the pass ended early: " + pass.incomplete + "; " + o.out +
+                                        " left as it was (--keep-partial writes the part)");
+  if (!pass.complete()) warn(name, "the pass ended early: " + pass.incomplete + "; " + o.out + " holds the part (--keep-partial)");
   return kExitOk;
 }
 
@@ -167,6 +185,9 @@ void add_teach_command(CLI::App& root, CommandList& commands) {
   app->add_option("--speed", o->speed, "Capture replay speed: 0 = as fast as possible, 1 = recorded pace (live sources ignore it)")
       ->check(CLI::Range(0.0, 1000.0));
   app->add_flag("--json", o->json, "Print the summary as one JSON object");
+  app->add_flag("--keep-partial", o->keep_partial,
+                "Write the map of a pass that ended early (a damaged or cut capture, the odometry lost, a replay "
+                "stopped by a signal) instead of leaving --out as it was; exit 0, the reason on stderr");
   commands.push_back({app, [o] { return run_teach(*o); }});
 }
 

@@ -4,6 +4,7 @@
 #include <boost/property_tree/xml_parser.hpp>
 #include <cmath>
 #include <numbers>
+#include <system_error>
 
 #include "tnr/config/config_file.hpp"
 
@@ -87,7 +88,10 @@ drivers::Hdl32eCalibration load_veloview_xml(const std::filesystem::path& file) 
 }  // namespace
 
 drivers::Hdl32eCalibration load_calibration(const std::filesystem::path& file) {
-  if (!std::filesystem::exists(file)) throw ConfigError(file.string(), "", "cannot open the file");
+  // The error_code overload: a name too long (or a loop of links) is a file that cannot be
+  // opened, not a filesystem_error escaping the loader.
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) throw ConfigError(file.string(), "", "cannot open the file");
   const std::string ext = file.extension().string();
   drivers::Hdl32eCalibration cal = ext == ".xml" ? load_veloview_xml(file) : load_ros_yaml(file);
   if (const std::string why = cal.validate(); !why.empty()) throw ConfigError(file.string(), "lasers", why);

@@ -1,5 +1,8 @@
 #include "tnr/map_sources.hpp"
 
+#include <cmath>
+#include <cstdio>
+
 #include "tnr/base_bus.hpp"
 #include "tnr/cli_support.hpp"
 #include "tnr/odometry_feed.hpp"
@@ -17,6 +20,29 @@ Eigen::Isometry3d extrinsic_transform(const std::array<double, 6>& p) {
                    .toRotationMatrix();
   T.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
   return T;
+}
+
+namespace {
+std::string describe(std::uint32_t faults) {
+  std::array<char, 128> buf{};
+  return drivers::describe_faults(faults, buf);
+}
+}  // namespace
+
+nlohmann::json fault_names(std::uint32_t faults) {
+  nlohmann::json names = nlohmann::json::array();
+  std::array<char, 128> buf{};
+  for (std::uint32_t bit = 1; bit != 0 && bit <= drivers::kFaultController; bit <<= 1)
+    if (faults & bit) names.push_back(drivers::describe_faults(bit, buf));
+  return names;
+}
+
+void warn_pass_inputs(std::string_view command, const PassResult& pass) {
+  if (pass.base_faults != 0)
+    warn(command, "the base's watchdogs raised " + describe(pass.base_faults) + " during the pass (the robot would have stopped)");
+  if (pass.base_malformed_lines > 0)
+    warn(command, "the base log has " + std::to_string(pass.base_malformed_lines) + " malformed lines, skipped (" +
+                      pass.base_first_malformed + (pass.base_malformed_lines > 3 ? "; ..." : "") + ")");
 }
 
 PassSettings load_pass_settings(const std::string& teach_repeat_config, const std::string& lidar_config,
@@ -37,14 +63,20 @@ class PassSink final : public drivers::ScanSink {
       : feed_(feed), track_(capacity), live_(live), on_scan_(on_scan) {}
   void on_scan(fw::Scan& scan) override {
     if (scan.empty()) return;
+    last_scan_s = scan.info().end_time_s;
     // Live: the base reports at 50 Hz, so 0.1 s covers any scan; a capture waits for its reader.
     if (!feed_.cover(scan.info().end_time_s, track_, live_ ? 0.1 : 30.0)) {
       ++without_odometry;
       return;
     }
+    covered_any = true;
     on_scan_(scan, track_);
   }
+  // The odometry's last sample, or NaN when there was none.
+  double last_odometry_s() const { return track_.empty() ? std::nan("") : track_.latest().t; }
   std::uint64_t without_odometry = 0;
+  double last_scan_s = std::nan("");
+  bool covered_any = false;
 
  private:
   OdometryFeed& feed_;
@@ -52,6 +84,29 @@ class PassSink final : public drivers::ScanSink {
   bool live_;
   const std::function<void(const fw::Scan&, const loc::OdometryTrack&)>& on_scan_;
 };
+
+std::string at_time(double t) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "t = %.3f s", t);
+  return buf;
+}
+
+// Why a pass that ran did not cover its whole input (PassResult::incomplete), or empty.
+std::string incomplete_reason(const CaptureSummary& lidar, const PassSink& sink, const std::string& base_error,
+                              std::uint32_t base_faults, bool live) {
+  const std::string where = std::isfinite(sink.last_scan_s) ? " (last scan ending at " + at_time(sink.last_scan_s) + ")" : "";
+  if (lidar.error) return "lidar: " + lidar.message + where;
+  if (!live && !lidar.message.empty()) return "lidar capture: " + lidar.message + where;
+  if (!live && lidar.stopped) return "the replay was stopped by a signal after " + std::to_string(lidar.source.frames) +
+                                     " records" + where;
+  if (!base_error.empty()) return "base: " + base_error;
+  const double odometry_s = sink.last_odometry_s();
+  if (sink.covered_any && sink.last_scan_s - odometry_s > kOdometryTailS)
+    return "the odometry ended at " + at_time(odometry_s) + " while the lidar went on to " + at_time(sink.last_scan_s) +
+           " (" + std::to_string(sink.without_odometry) + " scans without odometry" +
+           (base_faults ? std::string(", the base's watchdogs raised ") + describe(base_faults) : std::string()) + ")";
+  return {};
+}
 
 }  // namespace
 
@@ -84,6 +139,9 @@ PassResult run_pass(const std::string& lidar_uri, const LidarSettings& lidar, co
   r.odometry_samples = feed.samples();
   r.scans_without_odometry = sink.without_odometry;
   r.base_faults = feed.faults_seen();
+  r.base_malformed_lines = feed.malformed_lines();
+  r.base_first_malformed = feed.first_malformed();
+  r.incomplete = incomplete_reason(r.lidar, sink, feed.error(), r.base_faults, live);
   return r;
 }
 

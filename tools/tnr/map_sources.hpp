@@ -5,6 +5,9 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
 
 #include "tnr/base_settings.hpp"
 #include "tnr/capture_decode.hpp"
@@ -23,10 +26,21 @@ struct PassResult {
   CaptureSummary lidar;
   std::uint64_t odometry_samples = 0, scans_without_odometry = 0;
   std::uint32_t base_faults = 0;
+  std::uint64_t base_malformed_lines = 0;  // of a base log: skipped, the first few named below
+  std::string base_first_malformed;
   std::string error;  // why the pass could not run (bad source), or empty
   bool bad_input = false;
   bool stopped = false;  // `stop` ended it (Ctrl-C / SIGTERM in teach and repeat)
+  // Why the pass did not cover its whole input, and where: a capture record damaged or cut off,
+  // the base source failing, the odometry ending while the lidar went on, a replay stopped by a
+  // signal. Empty when it did (a live pass ended by a signal is whole: that is how one ends).
+  std::string incomplete;
+  bool complete() const noexcept { return incomplete.empty(); }
 };
+
+// A lidar that runs on this long past the last odometry has lost its odometry (shorter: the two
+// recordings were stopped a moment apart).
+inline constexpr double kOdometryTailS = 1.0;
 
 // The three files a pass reads (teach_repeat.yaml naming icp.yaml and elevation.yaml, the
 // HDL-32E's, the base's); empty paths take the shipped ones. Throws config::ConfigError naming
@@ -53,6 +67,12 @@ struct PassOptions {
 PassResult run_pass(const std::string& lidar_uri, const LidarSettings& lidar, const std::string& base_uri,
                     const BaseSettings& base, const PassOptions& options,
                     const std::function<void(const fw::Scan&, const loc::OdometryTrack&)>& on_scan);
+
+// The base driver's fault bits by name ("feedback_lost", ...), for the JSON summaries.
+nlohmann::json fault_names(std::uint32_t faults);
+// Stderr lines for what a pass survived but a user must know: the faults the base's watchdogs
+// raised (a replayed robot would have stopped for each), a base log's malformed lines.
+void warn_pass_inputs(std::string_view command, const PassResult& pass);
 
 // The sensor's pose on the base as a transform (x y z roll pitch yaw).
 Eigen::Isometry3d extrinsic_transform(const std::array<double, 6>& xyzrpy);

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <string>
 
 #include "tnr/base_settings.hpp"
 #include "tnr/drivers/base_driver.hpp"
@@ -16,7 +17,8 @@ namespace tnr::tools {
 
 struct OdomReplay {
   explicit OdomReplay(const BaseSettings& settings) : driver(settings.driver), period(1.0 / settings.driver.demand_hz) {}
-  // Reads `bus` to its end. False when it failed (bus.message()).
+  // Reads `bus` to its end. False when it failed: `error` says why (the bus's message, or the
+  // log's clock running backwards).
   bool run(drivers::CanBus& bus);
 
   drivers::BaseDriver driver;
@@ -29,6 +31,13 @@ struct OdomReplay {
   std::chrono::milliseconds read_timeout{0};
   const std::atomic<bool>* stop = nullptr;
   std::uint32_t faults_seen = 0;
+  // A log whose clock steps back by more than this is refused (a replay would drive backwards in
+  // time); live buses stamp on arrival and are not checked.
+  bool check_clock = true;
+  std::string error;
+  bool bad_log = false;  // the error is the log's (exit 2), not the bus's
 };
+
+inline constexpr double kClockBackToleranceS = 0.1;
 
 }  // namespace tnr::tools

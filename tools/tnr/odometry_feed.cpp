@@ -29,7 +29,10 @@ void OdometryFeed::stop() {
 void OdometryFeed::run() {
   OdomReplay replay(settings_);
   replay.stop = &stop_flag_;
-  if (!capture_) replay.read_timeout = std::chrono::milliseconds(50);
+  if (!capture_) {
+    replay.read_timeout = std::chrono::milliseconds(50);
+    replay.check_clock = false;
+  }
   replay.on_odometry = [this](double t, const drivers::Pose2& p) {
     std::unique_lock lock(mutex_);
     // A capture is read far faster than real time: wait for the lidar to catch up, so the
@@ -45,7 +48,7 @@ void OdometryFeed::run() {
   // OdomReplay reads to the end of the source, or until stop() raises the flag.
   const bool ok = replay.run(*bus_);
   std::lock_guard lock(mutex_);
-  if (!ok) error_ = std::string(bus_->message());
+  if (!ok) error_ = replay.error;
   faults_ = replay.faults_seen;
   ended_ = true;
   changed_.notify_all();

@@ -37,6 +37,9 @@ class OdometryFeed {
   std::string error() const;          // why the source failed, or empty
   std::uint32_t faults_seen() const;  // the base driver's watchdog faults over the run
   std::uint64_t samples() const;
+  // The log's malformed lines, counted and the first few named (after stop()).
+  std::uint64_t malformed_lines() const { return bus_->counters().malformed; }
+  std::string first_malformed() const { return std::string(bus_->first_malformed()); }
 
  private:
   void run();

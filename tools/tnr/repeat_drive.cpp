@@ -299,7 +299,7 @@ int run_repeat_drive(const DriveRequest& q, PassSettings& settings, mapping::Map
     nlohmann::json j = to_json(result, localiser.counters(), q, off_path_m);
     j["envelope_corridors"] = options.corridors.size();  // 0: the map's tolerance either side
     j["offset_narrowed_nodes"] = offset_narrowed;
-    std::cout << j.dump(2) << '\n';
+    print_json(j, 2);
   }
   else
     std::printf("tnr repeat --drive: %s, %.1f m driven, %zu stops, %llu scans (%llu localised); scan->pose p99 %.1f ms, %.1f Hz commands -> %s\n",

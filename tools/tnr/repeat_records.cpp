@@ -55,6 +55,9 @@ bool read_traj(const std::string& file, std::vector<TrajRow>& out, std::string& 
     bool ok = f.size() == header.size();
     for (std::size_t i = 0; ok && i < 11; ++i) ok = text::parse_double(f[i], v[i]);
     if (!ok) return error = file + ":" + std::to_string(row_number) + ": malformed row: " + line, false;
+    // Negated: a "nan" node passes no comparison; outside [0, 2^32) the cast below is undefined.
+    if (!(v[1] >= 0 && v[1] < 4294967296.0))
+      return error = file + ":" + std::to_string(row_number) + ": node is not a node id: " + line, false;
     TrajRow r;
     r.t = v[0];
     r.node = static_cast<std::uint32_t>(v[1]);

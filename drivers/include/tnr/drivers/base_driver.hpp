@@ -66,6 +66,7 @@ struct NodeStatus {
   double motor_temp_c = 0, mcu_temp_c = 0, pcb_temp_c = 0;
   std::uint32_t status_flags = 0, warning_flags = 0, error_flags = 0;
   std::uint64_t frames = 0;
+  std::uint64_t travel_frames = 0, speed_frames = 0;  // of frames: feedback that reached the odometry's inputs
 };
 
 struct BaseStatus {

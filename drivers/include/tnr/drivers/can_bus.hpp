@@ -49,6 +49,9 @@ class CanBus {
   virtual const CanBusCounters& counters() const noexcept = 0;
   virtual std::string_view message() const noexcept = 0;  // the last problem, or empty
   virtual std::string_view uri() const noexcept = 0;
+  // A log's first few malformed lines, each with its number and reason ("line 7: ...; line 9:
+  // ..."), or empty: counters().malformed counts them all.
+  virtual std::string_view first_malformed() const noexcept { return {}; }
 };
 
 struct CanBusOptions {

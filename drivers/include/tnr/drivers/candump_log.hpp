@@ -88,6 +88,8 @@ class CandumpBus final : public CanBus {
   const CanBusCounters& counters() const noexcept override { return counters_; }
   std::string_view message() const noexcept override { return message_.data(); }
   std::string_view uri() const noexcept override { return uri_; }
+  std::string_view first_malformed() const noexcept override { return first_malformed_.data(); }
+  static constexpr std::uint64_t kMalformedNamed = 3;  // lines first_malformed() names
 
   // Of the last frame read(): its interface name as logged and its exact log time.
   std::string_view interface_name() const noexcept { return {last_interface_.data(), last_interface_length_}; }
@@ -130,6 +132,7 @@ class CandumpBus final : public CanBus {
   // A CAN FD line with 64 bytes is ~170 characters; longer lines are malformed by definition.
   std::array<char, 256> line_{};
   std::array<char, 256> message_{};
+  std::array<char, 384> first_malformed_{};
 };
 
 class CandumpWriter;

@@ -109,6 +109,11 @@ std::vector<Eigen::Vector2d> taught_route(const MapReader& reader);
 // first pair without one, when the map is not a chain.
 bool chain_edges(const MapReader& reader, std::vector<const MapEdge*>& chain, std::string& error);
 
+// Reads and verifies every node's blob (load_node: its checksum, its decoding), so that a map
+// which cannot be used whole is refused before a mission, not found damaged half-way down the
+// route. The first failure names the node.
+MapStatus verify_nodes(MapReader& reader);
+
 // Whole-map conveniences built on the two classes above.
 MapStatus write_map(const std::filesystem::path& path, const TopometricMap& map);
 MapStatus read_map(const std::filesystem::path& path, TopometricMap& map);

@@ -1,0 +1,35 @@
+num_lasers: 32
+distance_resolution: 0.002
+lasers:
+  - {laser_id: 0, vert_correction: -0.535292, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 1, vert_correction: -0.162839, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 2, vert_correction: -0.511905, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 3, vert_correction: -0.139626, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 4, vert_correction: -0.488692, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 5, vert_correction: -0.116413, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 6, vert_correction: -0.465479, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 7, vert_correction: -0.093026, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 8, vert_correction: -0.442092, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 9, vert_correction: -0.069813, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 10, vert_correction: -0.418879, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 11, vert_correction: -0.046600, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 12, vert_correction: -0.395666, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 13, vert_correction: -0.023213, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 14, vert_correction: -0.372279, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 15, vert_correction: 0.000000, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 16, vert_correction: -0.349066, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 17, vert_correction: 0.023213, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 18, vert_correction: -0.325853, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 19, vert_correction: 0.046600, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 20, vert_correction: -0.302466, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 21, vert_correction: 0.069813, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 22, vert_correction: -0.279253, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 23, vert_correction: 0.093026, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 24, vert_correction: -0.256040, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 25, vert_correction: 0.116413, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 26, vert_correction: -0.232652, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 27, vert_correction: 0.139626, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 28, vert_correction: -0.209440, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 29, vert_correction: 0.162839, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 30, vert_correction: -0.186227, rot_correction: 0.0, dist_correction: 0.0}
+  - {laser_id: 31, vert_correction: 0.186227, rot_correction: 0.0, dist_correction: 0.0}
