@@ -56,7 +56,17 @@ InsertStats ElevationMap::Impl::insert_points(std::size_t count, PointAt point_a
   InsertStats st;
   const std::size_t before = touched_count;
   const Eigen::Matrix3f R = T_map_sensor.linear().cast<float>();
-  const Eigen::Vector3f t = T_map_sensor.translation().cast<float>();
+  // Floats carry only the offset from the sensor's lattice cell: a map-frame translation at UTM
+  // scale (4e6 m), cast to float whole, would lose the cell (float's step there is 0.5 m).
+  const Eigen::Vector3d& t_map = T_map_sensor.translation();
+  if (!t_map.allFinite() || std::abs(t_map.x()) > kMaxCoordinateM || std::abs(t_map.y()) > kMaxCoordinateM) {
+    st.outside_grid = count;
+    return st;
+  }
+  const std::int64_t i0 = grid.lattice(t_map.x()), j0 = grid.lattice(t_map.y());
+  const Eigen::Vector3f t =
+      (t_map - Eigen::Vector3d(static_cast<double>(i0) * grid.resolution, static_cast<double>(j0) * grid.resolution, 0.0))
+          .cast<float>();
   constexpr std::size_t kBlock = 32;  // enough misses in flight; small enough to stay in L1
   struct Pending {
     std::uint32_t slot;
@@ -79,7 +89,7 @@ InsertStats ElevationMap::Impl::insert_points(std::size_t count, PointAt point_a
         continue;
       }
       const Eigen::Vector3f q = R * p + t;
-      const std::int64_t i = grid.lattice(q.x()), j = grid.lattice(q.y());
+      const std::int64_t i = i0 + grid.lattice(q.x()), j = j0 + grid.lattice(q.y());
       if (!grid.inside(i, j)) {
         ++st.outside_grid;
         continue;

@@ -160,6 +160,36 @@ TEST(ElevationCli, MontereyCaptureScanResolutionSizeOriginAndPose) {
   EXPECT_EQ(tnr::test::read_text(dir / "g.csv"), tnr::test::read_text(dir / "p.csv"));
 }
 
+// A sensor at UTM scale (4e6 m east, 5e6 m north) gives the map it gives at the origin, shifted:
+// the translation went to float whole and lost the cell (248 of 1527 cells were left).
+TEST(ElevationCli, AtUtmScaleTheMapIsTheSameMapShifted) {
+  TempDir dir;
+  auto run = [&](const std::string& origin, const std::string& file) {
+    const auto r = run_tnr("elevation --scan '" + monterey_scan(2) + "' --resolution 0.2 --size 30 --origin " + origin +
+                           " --out " + (dir / file).string() + " --json");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return nlohmann::json::parse(r.out);
+  };
+  const auto near = run("0.05,0.05,1.5", "near.csv");
+  const auto utm = run("4000000.05,5000000.05,1.5", "utm.csv");
+  EXPECT_EQ(near["observed_cells"], utm["observed_cells"]);
+  EXPECT_EQ(near["classes"], utm["classes"]);
+  EXPECT_GT(near["observed_cells"].get<int>(), 1000);
+  std::ifstream a(dir / "near.csv"), b(dir / "utm.csv");
+  std::string la, lb;
+  std::getline(a, la), std::getline(b, lb);
+  std::size_t rows = 0;
+  while (std::getline(a, la) && std::getline(b, lb)) {
+    const auto fa = split(la), fb = split(lb);
+    ASSERT_EQ(fa.size(), fb.size());
+    EXPECT_NEAR(std::stod(fb[0]) - std::stod(fa[0]), 4e6, 2e-3) << la << " / " << lb;
+    EXPECT_NEAR(std::stod(fb[1]) - std::stod(fa[1]), 5e6, 2e-3) << la << " / " << lb;
+    for (std::size_t k = 2; k < fa.size(); ++k) EXPECT_EQ(fa[k], fb[k]) << la << " / " << lb;
+    ++rows;
+  }
+  EXPECT_EQ(rows, near["observed_cells"].get<std::size_t>());
+}
+
 TEST(ElevationCli, BadInputIsOneLineAndExitTwo) {
   TempDir dir;
   const std::string out = " --out " + (dir / "g.csv").string();

@@ -228,6 +228,14 @@ TEST(TeachRepeatInput, BadInputIsRefusedWithExitTwoAndTheOldMapSurvives) {
   r = run_tnr("eval --traj " + d + "/t.csv --map " + d + "/old.tnrmap --truth " + d + "/g.csv --teach-truth " + d + "/g.csv");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("not a TRAJ.csv"), std::string::npos);
+  // A row whose node is not a node id (NaN: a cast of it was undefined) is refused with its row.
+  tnr::test::write_text(dir / "t.csv",
+                        "t,node,localised,x,y,z,roll,pitch,yaw,cross_track,along_track,state,inlier_ratio,residual,icp_status,"
+                        "iterations,degeneracy,map_x,map_y,map_yaw,scan_ms,reason\n"
+                        "0.5,nan,1,0,0,0,0,0,0,0,0,repeating,1,0,converged,3,1,0,0,0,1,\n");
+  r = run_tnr("eval --traj " + d + "/t.csv --map " + d + "/old.tnrmap --truth " + d + "/g.csv --teach-truth " + d + "/g.csv");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("t.csv:2: node is not a node id"), std::string::npos) << r.err;
 }
 
 }  // namespace

@@ -305,6 +305,30 @@ TEST(CloudFiles, MalformedFilesAreRefusedWithAReason) {
     refused("usize.pcd", s, "uncompressed size");
   }
 
+  // Found by reading the fuzz target's reach (tests/fuzz/fuzz_cloud_readers.cpp): a "nan" list
+  // count (undefined as a cast), and a 3.6 GB uncompressed claim in a 113-byte file (it was
+  // allocated before the stream was read).
+  refused("nanlist.ply",
+          text("ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+               "property list uchar int l\nend_header\n1 2 3 nan\n"),
+          "bad list");
+  {
+    Bytes b = text(pcd_header("binary_compressed", 1));
+    put<std::uint32_t>(b, 2);
+    put<std::uint32_t>(b, 3600000000u);
+    for (std::uint8_t v : {0x00, 0x41}) b.push_back(v);
+    refused("liar.pcd", b, "impossible for the compressed size");
+  }
+  {
+    // An element without properties takes no bytes: 10^14 of them are read at once, not looped.
+    const auto c = read_cloud(write(dir, "junk.ply",
+                                    text("ply\nformat ascii 1.0\nelement junk 100000000000000\nelement vertex 1\n"
+                                         "property float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n")));
+    ASSERT_TRUE(c.ok()) << c.error;
+    ASSERT_EQ(c.points.size(), 1u);
+    EXPECT_EQ(c.points[0].z(), 3.0f);
+  }
+
   refused("noxyz.csv", text("a,b,c\n1,2,3\n"), "no x, y or z");
   refused("cols.csv", text("x,y,z\n1,2,3\n1,2\n"), "line 3 has 2 columns");
   refused("nan.csv", text("x,y,z\n1,2,zz\n"), "line 2: not a number");

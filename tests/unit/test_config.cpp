@@ -4,6 +4,7 @@
 
 #include "test_support.hpp"
 #include "tnr/config/config_file.hpp"
+#include "tnr/icp_settings.hpp"
 #include "tnr/lidar_settings.hpp"
 
 using tnr::config::ConfigError;
@@ -67,6 +68,16 @@ TEST(ConfigFile, ErrorsNameTheFileTheKeyAndTheExpectation) {
             std::string::npos);
   EXPECT_EQ(error_of([] { ConfigFile::load("/nonexistent/tnr.yaml"); }),
             "/nonexistent/tnr.yaml: cannot open the file");
+  // A key that is a list has no name: refused as a ConfigError (it threw yaml-cpp's own
+  // conversion error past every loader's catch; found by fuzz_config_files' reach).
+  EXPECT_NE(error_of([] {
+              auto c = ConfigFile::parse("[a]: 1\n", "x.yaml");
+              c.root().finish();
+            }).find("x.yaml: a key that is not a name"),
+            std::string::npos);
+  // A calibration name too long for the filesystem is a file that cannot be opened.
+  EXPECT_NE(error_of([] { tnr::tools::load_calibration(std::string(300, 'c') + ".yaml"); }).find("cannot open the file"),
+            std::string::npos);
 }
 
 TEST(LidarSettings, TheShippedFileLoadsWithTheDocumentedDefaults) {
@@ -142,4 +153,18 @@ TEST(Calibration, RefusesCorrectionsItWouldNotApplyAndBrokenFiles) {
             std::string::npos);
   EXPECT_NE(error_of([&] { tnr::tools::load_calibration(dir / "missing.yaml"); }).find("cannot open the file"),
             std::string::npos);
+}
+
+// In range but wrong: a voxel of 1e-8 m passed [0, 10] and piled every point into the voxel
+// key's edge cells. Below 1 mm it is refused with the reason; 0 still turns the grid off.
+TEST(IcpSettings, AVoxelBelowAMillimetreIsRefusedWithTheReasonAndZeroTurnsTheGridOff) {
+  TempDir dir;
+  tnr::test::write_text(dir / "tiny.yaml", "input:\n  voxel: 1.0e-8\n");
+  EXPECT_NE(error_of([&] { tnr::tools::load_icp_settings(dir / "tiny.yaml"); })
+                .find("tiny.yaml: input.voxel: at least 0.001 m, or 0 to turn the grid off"),
+            std::string::npos);
+  tnr::test::write_text(dir / "off.yaml", "input:\n  voxel: 0\n");
+  EXPECT_EQ(tnr::tools::load_icp_settings(dir / "off.yaml").voxel_m, 0.0);
+  tnr::test::write_text(dir / "mm.yaml", "input:\n  voxel: 0.001\n");
+  EXPECT_EQ(tnr::tools::load_icp_settings(dir / "mm.yaml").voxel_m, 0.001);
 }

@@ -65,7 +65,7 @@ int run_teach(const TeachOptions& o) {
   meta.extra["base_protocol"] = base.driver.protocol == fw::BaseProtocol::Lynx ? "lynx" : "puma";
 
   mapping::MapWriter writer;
-  if (const mapping::MapStatus st = writer.open(o.out, meta); !st) return fail(name, kExitRuntime, st.error);
+  if (const mapping::MapStatus st = writer.open(o.out, meta); !st) return fail(name, kExitRuntime, with_path(o.out, st.error));
 
   // Scans are at most one revolution at the assembler's slowest rotor speed.
   const std::size_t capacity = drivers::scan_capacity_for(lidar.assembler);

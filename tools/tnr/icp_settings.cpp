@@ -22,6 +22,12 @@ IcpSettings load_icp_settings(const std::filesystem::path& file) {
   c = d;
   if (auto in = root.optional_child("input")) {
     s.voxel_m = in->real("voxel", s.preset == "seed000" ? 0.0 : 0.25, 0.0, 10.0);
+    // The voxel key's cells repeat every 2^19 along x (VoxelGrid): below 1 mm (524 m) two
+    // points of one scan (up to 260 m across) could share a voxel; at 1e-8 m every point piled
+    // into the key's edge cells and ICP "converged" on 195 points.
+    if (s.voxel_m > 0 && s.voxel_m < 0.001)
+      in->error("voxel", "at least 0.001 m, or 0 to turn the grid off (the voxel key repeats every 2^19 cells: "
+                         "524 m at 1 mm, and a scan is up to 260 m across)");
     in->finish();
   } else if (s.preset == "seed000") {
     s.voxel_m = 0.0;

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "tnr/cli_support.hpp"
 #include "tnr/map_sources.hpp"
 #include "tnr/text_fields.hpp"
 
@@ -90,7 +91,7 @@ bool open_judged_run(const std::string& traj, const std::string& map, const std:
   if (!read_ground_truth(truth, out.truth, error) || !read_ground_truth(teach_truth, out.teach_truth, error) ||
       !read_traj(traj, out.traj, error))
     return false;
-  if (const mapping::MapStatus st = out.map.open(map); !st) return error = st.error, false;
+  if (const mapping::MapStatus st = out.map.open(map); !st) return error = with_path(map, st.error), false;
   if (out.map.nodes().empty()) return error = map + ": no nodes", false;
   for (const TrajRow& r : out.traj)
     if (!out.map.find(r.node)) return error = traj + ": node " + std::to_string(r.node) + " is not in " + map, false;

@@ -51,6 +51,10 @@ struct ElevationMapConfig {
   std::size_t max_touched_cells = 200000;
 };
 
+// The farthest a sensor may be from the map frame's origin, m (an Earth-centred frame is within
+// 6.4e6 m; UTM eastings and northings within 1e7 m). A pose beyond it puts every point outside.
+inline constexpr double kMaxCoordinateM = 1e8;
+
 // Where a scan's points went.
 struct InsertStats {
   std::size_t inserted = 0;       // fused into a cell
