@@ -22,7 +22,7 @@ TNR=$tnr scripts/closed_loop_endurance.sh "$out" "$laps" >"$out/endurance.txt" 2
 endurance=$!
 samples=$out/samples.csv
 echo "t_s,rss_kb,scans,localised,stops" >"$samples"
-start=$SECONDS
+start=$(date +%s.%N)
 while kill -0 $endurance 2>/dev/null; do
   sleep 10
   pid=$(pgrep -f "tnr repeat --map $out/pruned.tnrmap" | head -1 || true)
@@ -30,11 +30,11 @@ while kill -0 $endurance 2>/dev/null; do
   rss=$(awk '/^VmRSS:/ {print $2}' "/proc/$pid/status" 2>/dev/null || true)
   status=$($tnr status --socket "$TNR_STATUS_SOCKET" --json 2>/dev/null || true)
   [[ -n $rss && -n $status ]] || continue
-  python3 - "$status" "$((SECONDS - start))" "$rss" >>"$samples" <<'EOF'
+  python3 - "$status" "$(date +%s.%N)" "$start" "$rss" >>"$samples" <<'EOF'
 import json, sys
 s = json.loads(sys.argv[1])
 scans, localised = s.get("scans", 0), s.get("localised_scans", 0)
-print(f"{sys.argv[2]},{sys.argv[3]},{scans},{localised},{s.get('stops', 0)}")
+print(f"{float(sys.argv[2]) - float(sys.argv[3]):.3f},{sys.argv[4]},{scans},{localised},{s.get('stops', 0)}")
 EOF
 done
 rc=0

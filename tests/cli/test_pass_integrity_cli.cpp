@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "test_support.hpp"
+#include "tnr/mapping/map_store.hpp"
 
 namespace {
 
@@ -207,6 +208,42 @@ TEST_F(PassIntegrity, ANonUtf8ByteInTheGprmcSentenceIsPrintedEscapedAndTheExitTe
   EXPECT_EQ(j["lidar"]["gprmc_invalid"].get<int>(), noisy);
   EXPECT_TRUE(j["written"].get<bool>());
   EXPECT_EQ(run_tnr("inspect " + q(p("noisy.tnrmap"))).exit_code, 0);
+}
+
+// Survived, but said: a packet the assembler cannot use is counted by reason in the JSON and
+// warned of on stderr; the pass is still whole (class 2: every degradation counter reported).
+TEST_F(PassIntegrity, AnUndecodablePacketIsCountedAndWarnedOfAndThePassStaysWhole) {
+  std::vector<std::uint8_t> pcap = tnr::test::read_bytes(p("teach/lidar.pcap"));
+  const auto records = record_offsets(pcap);
+  std::size_t damaged = 0;
+  for (std::size_t k = records.size() / 3; damaged < 3 && k < records.size(); ++k) {
+    std::uint32_t incl = 0;
+    std::memcpy(&incl, pcap.data() + records[k] + 8, 4);
+    if (incl != 1248) continue;  // a data packet: Ethernet + IP + UDP headers (42 bytes), then block 0's 0xFFEE
+    pcap[records[k] + 16 + 42] = 0x00;
+    ++damaged;
+  }
+  ASSERT_EQ(damaged, 3u);
+  tnr::test::write_bytes(p("bad_block.pcap"), pcap);
+  const auto r = teach(p("bad_block.pcap"), p("teach/base.candump"), "bad_block.tnrmap");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = pass_json(r);
+  EXPECT_TRUE(j["complete"].get<bool>());
+  EXPECT_EQ(j["lidar"]["dropped_by_reason"]["bad_block_flag"].get<int>(), 3);
+  EXPECT_NE(r.err.find("tnr teach: warning: 3 lidar packets dropped as undecodable"), std::string::npos) << r.err;
+}
+
+// A map whose recorded acquisition ellipsoid is not a number is refused, the key named, never
+// replaced by the default (its checksums are right: the writer was given the bad value).
+TEST_F(PassIntegrity, RepeatRefusesAMapWhosePruneEllipsoidIsNotAFinitePositiveNumber) {
+  tnr::mapping::TopometricMap map;
+  ASSERT_TRUE(tnr::mapping::read_map(p("good.tnrmap"), map).ok());
+  map.metadata.extra["prune.y"] = "inf";
+  ASSERT_TRUE(tnr::mapping::write_map(p("inf_y.tnrmap"), map).ok());
+  const auto r = run_tnr("repeat --map " + q(p("inf_y.tnrmap")) + " --lidar " + q(p("teach/lidar.pcap")) + " --base " +
+                         q(p("teach/base.candump")) + " --out " + q(p("inf_y.csv")));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("metadata prune.y: not a finite positive number: \"inf\""), std::string::npos) << r.err;
 }
 
 }  // namespace

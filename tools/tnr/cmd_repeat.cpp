@@ -5,6 +5,7 @@
 // (x, y, z, roll, pitch, yaw), cross_track (signed, m, left +) and along_track (m) on the
 // taught path, then the state and the ICP figures.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -58,18 +59,24 @@ std::size_t format_traj_row(const loc::RepeatStep& r, double ms, char* line, std
 
 namespace {
 
-// The acquisition ellipsoid the map was pruned for, when the pruner recorded it.
-void ellipsoid_from_map(const mapping::MapMetadata& meta, loc::RepeatConfig& c) {
+// The acquisition ellipsoid the map was pruned for, when the pruner recorded it. A recorded
+// value that is not a finite positive number is refused (its key named), never replaced.
+std::string ellipsoid_from_map(const mapping::MapMetadata& meta, loc::RepeatConfig& c) {
+  std::string error;
   auto get = [&](const char* key, double& v) {
     const auto it = meta.extra.find(key);
-    if (it == meta.extra.end()) return;
+    if (it == meta.extra.end() || !error.empty()) return;
     char* end = nullptr;
     const double x = std::strtod(it->second.c_str(), &end);
-    if (end != it->second.c_str() && x > 0) v = x;
+    if (end == it->second.c_str() || *end != '\0' || !std::isfinite(x) || !(x > 0))
+      error = std::string("metadata ") + key + ": not a finite positive number: \"" + it->second + "\"";
+    else
+      v = x;
   };
   get("prune.x", c.acquire_x_m);
   get("prune.y", c.acquire_y_m);
   get("prune.theta", c.acquire_theta_rad);
+  return error;
 }
 
 // A replayed scan as `tnr status` shows it (no scan-to-pose latency: the localiser's time).
@@ -110,7 +117,8 @@ int run_repeat(const RepeatOptions& o) {
   // would leave the robot without a map there.
   if (const mapping::MapStatus st = mapping::verify_nodes(reader); !st)
     return fail(name, kExitUsage, with_path(o.map, st.error) + ": refused before the pass");
-  ellipsoid_from_map(reader.metadata(), s.repeat);
+  if (const std::string why = ellipsoid_from_map(reader.metadata(), s.repeat); !why.empty())
+    return fail(name, kExitUsage, o.map + ": " + why);
   // A replay waits for the prefetched next node (deterministic); live, a switch is deferred.
   s.repeat.wait_for_next_node = is_capture_uri(o.lidar) && is_capture_uri(o.base);
   // The sensor rides where it rode when the map was taught.
@@ -204,6 +212,7 @@ int run_repeat(const RepeatOptions& o) {
                         {"base_malformed_lines", pass.base_malformed_lines},
                         {"seconds", seconds},
                         {"stopped", pass.stopped},
+                        {"lidar", to_json(pass.lidar)},
                         {"warning", pass.error}};
     print_json(j, 2);
   } else {

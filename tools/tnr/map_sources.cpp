@@ -38,6 +38,16 @@ nlohmann::json fault_names(std::uint32_t faults) {
 }
 
 void warn_pass_inputs(std::string_view command, const PassResult& pass) {
+  const CaptureSummary& l = pass.lidar;
+  if (l.dropped() > 0)
+    warn(command, std::to_string(l.dropped()) + " lidar packets dropped as undecodable (the JSON's lidar.dropped_by_reason)");
+  if (l.assembler.lost_packets > 0)
+    warn(command, "about " + std::to_string(l.assembler.lost_packets) + " lidar packets missing in " +
+                      std::to_string(l.assembler.gaps) + " gaps (lost on the network or in the capture)");
+  if (l.assembler.clock_jumps > 0)
+    warn(command, "the lidar's clock jumped " + std::to_string(l.assembler.clock_jumps) + " times (a long silence or a step back)");
+  if (pass.scans_without_odometry > 0)
+    warn(command, std::to_string(pass.scans_without_odometry) + " scans had no odometry and were skipped");
   if (pass.base_faults != 0)
     warn(command, "the base's watchdogs raised " + describe(pass.base_faults) + " during the pass (the robot would have stopped)");
   if (pass.base_malformed_lines > 0)

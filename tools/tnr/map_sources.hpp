@@ -70,8 +70,10 @@ PassResult run_pass(const std::string& lidar_uri, const LidarSettings& lidar, co
 
 // The base driver's fault bits by name ("feedback_lost", ...), for the JSON summaries.
 nlohmann::json fault_names(std::uint32_t faults);
-// Stderr lines for what a pass survived but a user must know: the faults the base's watchdogs
-// raised (a replayed robot would have stopped for each), a base log's malformed lines.
+// Stderr lines for what a pass survived but a user must know, one per kind: lidar packets
+// dropped, missing or with a jumping clock, scans skipped without odometry, the faults the
+// base's watchdogs raised (a replayed robot would have stopped for each), a base log's
+// malformed lines. Each is also a JSON field.
 void warn_pass_inputs(std::string_view command, const PassResult& pass);
 
 // The sensor's pose on the base as a transform (x y z roll pitch yaw).
