@@ -17,6 +17,11 @@ teach:
   max_prior_jump_deg: 11.5
   min_inlier_ratio: 0.3
   odometry_buffer: 4096    # odometry samples held for de-skewing (ring)
+  gravity:                 # the tilt held to the HDL-32E's accelerometers (roll and pitch drift otherwise)
+    gain: 0.05             # share of the tilt error corrected per scan (0: off); node 0 is levelled at once
+    max_force_error: 0.03  # only scans whose specific force is within 3 % of g ...
+    max_turn_rate_deg_s: 5.73  # ... while the base turns slower than this ...
+    max_speed_change: 0.15     # ... and changes speed slower than this (m/s^2): gravity alone
 repeat:
   min_inlier_ratio: 0.8    # acceptance test of each scan's ICP: a wrong minimum keeps ~0.6, a right one ~0.98
   max_residual: 0.25       # RMS of the kept pairs (within the ICP gate of icp.yaml)

@@ -3,7 +3,9 @@
 # `tnr repeat --drive --laps N` against `tnr sim --serve` on the same machine (~110 s a lap).
 #   scripts/closed_loop_endurance.sh [OUT_DIR] [LAPS]      (default /tmp/tnr-endurance, 6 laps)
 # Reuses OUT_DIR's taught and pruned map when there is one. Prints the drive's JSON figures.
-# RT="chrt -f 10" runs the drive under SCHED_FIFO, as the service unit does (docs/deploy.md).
+# RT="chrt -f 10" runs the drive under SCHED_FIFO, as the service unit does (docs/deploy.md);
+# SIM_RT="chrt -f 20" the simulated robot above it (the robot's MCU is hardware of its own: a
+# drive at FIFO 10 starved a normal-priority simulator beside a compile into a base fault).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export TNR_CONFIG_DIR="${TNR_CONFIG_DIR:-$PWD/config}"  # the checkout's, even where the package put /etc/tnr
@@ -19,8 +21,10 @@ mkdir -p "$out"
 }
 r=$out/drive
 rm -rf "$r" && mkdir -p "$r"
-$tnr sim --world "$world" --serve --seconds $((laps * 150 + 60)) --out "$r/served" 2>"$r/serve.err" &
+# Served until the drive ends (sim's --seconds stops at 3600: the soak drives longer).
+${SIM_RT:-} $tnr sim --world "$world" --serve --out "$r/served" 2>"$r/serve.err" &
 robot=$!
+trap 'kill -TERM $robot 2>/dev/null || true' EXIT
 for _ in $(seq 100); do [[ -f $r/served/meta.json ]] && break; sleep 0.1; done
 lidar=$(sed -n 's/.*"lidar_uri": *"\([^"]*\)".*/\1/p' "$r/served/meta.json")
 base=$(sed -n 's/.*"base_uri": *"\([^"]*\)".*/\1/p' "$r/served/meta.json")

@@ -9,7 +9,8 @@
 #   - every scan accounted for: TRAJ.csv has one row per scan the drive reports, and
 #     localised + rejected + lost = scans.
 #   scripts/soak.sh [SECONDS] [OUT_DIR]      (default 3600 s, /tmp/tnr-soak)
-# Prints the samples' summary and exits 1 when a check fails. RT as in closed_loop_endurance.sh.
+# Prints the samples' summary and exits 1 when a check fails. RT and SIM_RT as in
+# closed_loop_endurance.sh (RT="chrt -f 10" SIM_RT="chrt -f 20" as the service would run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-3600}

@@ -87,10 +87,10 @@ if(TNR_BUILD_TESTS)
   target_link_libraries(test_map_store PRIVATE tnr::mapping)
   tnr_add_test(test_prune unit/test_prune.cpp cli/test_prune_cli.cpp)
   target_link_libraries(test_prune PRIVATE tnr::localisation tnr_sim)
-  tnr_add_test(test_loop_closing unit/test_pose_graph.cpp cli/test_loopclose_cli.cpp)
+  tnr_add_test(test_loop_closing unit/test_pose_graph.cpp cli/test_loopclose_cli.cpp cli/test_map_export_cli.cpp)
   target_link_libraries(test_loop_closing PRIVATE tnr::localisation)
   tnr_add_test(test_teach_repeat unit/test_odometry_track.cpp unit/test_teach_repeat.cpp unit/test_node_prefetcher.cpp unit/test_target_builder.cpp
-               cli/test_teach_repeat_cli.cpp cli/test_pass_integrity_cli.cpp)
+               unit/test_gravity_tilt.cpp cli/test_teach_repeat_cli.cpp cli/test_pass_integrity_cli.cpp)
   target_link_libraries(test_teach_repeat PRIVATE tnr::localisation tnr_sim)
   tnr_add_test(test_runtime unit/test_path_tracker.cpp unit/test_safety_monitor.cpp unit/test_handoffs.cpp
                unit/test_obstacle_corridor.cpp unit/test_status_server.cpp unit/test_service_notifier.cpp

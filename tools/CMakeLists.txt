@@ -33,6 +33,7 @@ add_library(tnr_runtime STATIC
   tnr/repeat_records.cpp
   tnr/envelope_rows.cpp
   tnr/envelope_model.cpp
+  tnr/elevation_output.cpp
   runtime/path_tracker.cpp
   runtime/safety_monitor.cpp
   runtime/obstacle_corridor.cpp
@@ -67,6 +68,7 @@ add_executable(tnr
   tnr/cmd_status.cpp
   tnr/cmd_envelope.cpp
   tnr/cmd_loopclose.cpp
+  tnr/cmd_map.cpp
 )
 target_include_directories(tnr PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # Four batches: both cores busy, CLI11 and nlohmann parsed 4 times instead of 19 (cmd_demo.cpp,

@@ -1,20 +1,29 @@
 #include "tnr/drivers/hdl32e_driver.hpp"
 
+#include <algorithm>
+
 namespace tnr::drivers {
 namespace {
 
-// Counts the scans that pass through, so poll() knows when to return.
+// Counts the scans that pass through, so poll() knows when to return, and gives each the mean
+// specific force of the position packets since the previous one.
 class CountingSink final : public ScanSink {
  public:
-  explicit CountingSink(ScanSink& inner) : inner_(inner) {}
+  CountingSink(ScanSink& inner, ImuWindow& imu) : inner_(inner), imu_(imu) {}
   void on_scan(fw::Scan& scan) override {
     ++count;
+    fw::ScanInfo& info = scan.info();
+    info.imu_packets = static_cast<std::uint16_t>(std::min<std::uint32_t>(imu_.packets, 0xFFFF));
+    for (int k = 0; k < 3 && imu_.packets > 0; ++k)
+      info.specific_force_m_s2[static_cast<std::size_t>(k)] = static_cast<float>(imu_.sum[k] / imu_.packets);
+    imu_ = {};
     inner_.on_scan(scan);
   }
   int count = 0;
 
  private:
   ScanSink& inner_;
+  ImuWindow& imu_;
 };
 
 }  // namespace
@@ -33,7 +42,7 @@ Hdl32eDriver::Hdl32eDriver(LidarSource& source, const DecoderSettings& decoder, 
     : source_(source), assembler_(decoder, assembler) {}
 
 DriverStep Hdl32eDriver::poll(ScanSink& sink, std::chrono::milliseconds silence_timeout) noexcept {
-  CountingSink counting(sink);
+  CountingSink counting(sink, imu_);
   for (;;) {
     switch (source_.read(packet_, silence_timeout)) {
       case ReadStatus::Packet:
@@ -62,6 +71,9 @@ void Hdl32eDriver::on_position(const LidarPacket& packet) noexcept {
   if (fw::hdl32e::parse_position_packet(packet.payload(), parsed) != fw::hdl32e::PositionPacketStatus::Ok) return;
   ++position_.packets;
   position_.have_packet = true;
+  const fw::hdl32e::ImuVector f = fw::hdl32e::specific_force(parsed);
+  imu_.sum[0] += f.x, imu_.sum[1] += f.y, imu_.sum[2] += f.z;
+  ++imu_.packets;
   position_.stamp_s = packet.stamp_s;
   position_.latest = parsed;
   const std::string_view sentence = parsed.sentence();

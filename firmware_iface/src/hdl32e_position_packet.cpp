@@ -1,5 +1,8 @@
 #include "tnr/firmware_iface/hdl32e_position_packet.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include <cmath>
 #include <numbers>
 
@@ -67,6 +70,30 @@ void encode_position_packet(const PositionPacket& packet,
   p[kPpsOffset] = packet.pps_status;
   const std::string_view s = packet.sentence();
   for (std::size_t i = 0; i < s.size(); ++i) p[kNmeaOffset + i] = static_cast<std::uint8_t>(s[i]);
+}
+
+ImuVector specific_force(const PositionPacket& p) noexcept {
+  const ImuReading u0 = to_si(p.imu[0]), u1 = to_si(p.imu[1]), u2 = to_si(p.imu[2]);
+  return {0.5 * (u0.accel_y_m_s2 - u2.accel_x_m_s2), 0.5 * (u1.accel_y_m_s2 + u2.accel_y_m_s2),
+          0.5 * (u0.accel_x_m_s2 + u1.accel_x_m_s2)};
+}
+
+ImuVector angular_rate(const PositionPacket& p) noexcept {
+  return {to_si(p.imu[1]).gyro_rad_s, -to_si(p.imu[0]).gyro_rad_s, to_si(p.imu[2]).gyro_rad_s};
+}
+
+namespace {
+std::int16_t counts(double value, double per_lsb) noexcept {
+  const double c = std::round(value / per_lsb);
+  return static_cast<std::int16_t>(std::clamp(c, -2048.0, 2047.0));  // 12-bit two's complement
+}
+}  // namespace
+
+void set_imu(PositionPacket& p, const ImuVector& f, const ImuVector& w) noexcept {
+  const double a = kAccelGPerLsb * kStandardGravity, g = kGyroDegPerSecPerLsb * std::numbers::pi / 180.0;
+  p.imu[0].accel_x = counts(f.z, a), p.imu[0].accel_y = counts(f.x, a), p.imu[0].gyro = counts(-w.y, g);
+  p.imu[1].accel_x = counts(f.z, a), p.imu[1].accel_y = counts(f.y, a), p.imu[1].gyro = counts(w.x, g);
+  p.imu[2].accel_x = counts(-f.x, a), p.imu[2].accel_y = counts(f.y, a), p.imu[2].gyro = counts(w.z, g);
 }
 
 }  // namespace tnr::fw::hdl32e

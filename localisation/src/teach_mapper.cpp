@@ -55,6 +55,18 @@ TeachMapper::TeachMapper(const TeachConfig& config, const IcpConfig& icp, const 
       node_cloud_(local_map.max_points),
       seed_(icp.seed) {}
 
+GravityTiltInput TeachMapper::gravity_input(const fw::Scan& scan, const Eigen::Isometry3d& increment, double t) const noexcept {
+  GravityTiltInput in;
+  in.specific_force_m_s2 = scan.info().specific_force_m_s2;
+  in.imu_packets = scan.info().imu_packets;
+  const double dt = t - last_time_s_;
+  if (last_time_s_ > 0 && dt > 1e-3) {
+    in.turn_rate_rad_s = rotation_angle_of(increment) / dt;
+    in.speed_change_m_s2 = (translation_of(increment) / dt - last_speed_m_s_) / dt;
+  }
+  return in;
+}
+
 TeachStep TeachMapper::on_scan(const fw::Scan& scan, const OdometryTrack& odometry) noexcept {
   TeachStep step;
   ++counters_.scans;
@@ -84,7 +96,13 @@ TeachStep TeachMapper::on_scan(const fw::Scan& scan, const OdometryTrack& odomet
     // odometry frame at start-up, gravity-aligned).
     step.event = TeachEvent::FirstNode;
     step.new_node = true;
+    // On a slope the start is not level: the accelerometers say by how much (gain 1, at rest).
+    GravityTiltConfig at_rest = config_.gravity;
+    at_rest.gain = at_rest.gain > 0 ? 1.0 : 0.0;
+    bool tilted = false;
     step.T_map_sensor = T_map_prior;
+    step.T_map_sensor.linear() *= gravity_correction(T_map_prior.linear(), gravity_input(scan, increment, t), at_rest, &tilted);
+    counters_.gravity_corrections += tilted ? 1 : 0;
     step.T_node_sensor = Eigen::Isometry3d::Identity();
   } else {
     Eigen::Isometry3d T_node_scan = prior;
@@ -107,6 +125,10 @@ TeachStep TeachMapper::on_scan(const fw::Scan& scan, const OdometryTrack& odomet
     }
     step.event = accepted ? TeachEvent::Tracked : TeachEvent::OdometryOnly;
     accepted ? ++counters_.icp_accepted : ++counters_.odometry_only;
+    bool tilted = false;
+    const Eigen::Matrix3d R_map_scan = node_.T_map_sensor.linear() * T_node_scan.linear();
+    T_node_scan.linear() *= gravity_correction(R_map_scan, gravity_input(scan, increment, t), config_.gravity, &tilted);
+    counters_.gravity_corrections += tilted ? 1 : 0;
     step.T_node_sensor = T_node_scan;
     step.T_map_sensor = node_.T_map_sensor * T_node_scan;
     if (translation_of(T_node_scan) >= config_.node_spacing_m || rotation_angle_of(T_node_scan) >= config_.node_angle_rad) {
@@ -115,6 +137,7 @@ TeachStep TeachMapper::on_scan(const fw::Scan& scan, const OdometryTrack& odomet
     }
   }
 
+  last_speed_m_s_ = last_time_s_ > 0 && t > last_time_s_ ? translation_of(increment) / (t - last_time_s_) : 0.0;
   last_time_s_ = t;
   if (!step.new_node) {
     T_node_last_ = step.T_node_sensor;

@@ -215,7 +215,9 @@ TEST(EnvelopeCli, PruneSkipsTheLocalisesPairsAModelOfPairsIsSureOfAndRunsTheRest
               sj["pairs_predicted"].get<int>());
   EXPECT_GT(sj["pairs_predicted"].get<int>(), 0);
   EXPECT_LT(sj["icp_calls"].get<int>(), pj["icp_calls"].get<int>());
-  // The predictions follow the rule (nodes ~0.2 m apart): next neighbours pass, four apart fail.
+  // The predictions follow the rule (nodes 0.2-0.25 m apart): next neighbours pass, three apart
+  // (0.6 m and more) fail; the early stop ends a reference's row at its first failure, so
+  // farther pairs are seldom asked.
   std::size_t near = 0, far = 0;
   const auto report = nlohmann::json::parse(tnr::test::read_text(d / "screened.json"));
   for (const auto& p : report["pairs"]) {
@@ -226,7 +228,7 @@ TEST(EnvelopeCli, PruneSkipsTheLocalisesPairsAModelOfPairsIsSureOfAndRunsTheRest
       EXPECT_TRUE(p["localises"].get<bool>());
       ++near;
     }
-    if (gap >= 4) {
+    if (gap >= 3) {
       EXPECT_FALSE(p["localises"].get<bool>());
       ++far;
     }

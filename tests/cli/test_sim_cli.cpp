@@ -149,6 +149,27 @@ TEST(TnrSim, RefusesBadArguments) {
 // The independent npm decoder (@foxglove/velodyne-cloud) reads the simulated capture as tnr
 // does. scripts/test.sh installs the package into build/peer when npm is there; without it
 // the test is skipped with that reason.
+// A world of named routes (seed 002's campus): --route picks the loop, meta.json names it, the
+// world's outdoor slip applies unless --slip says otherwise; a route the world lacks is refused.
+TEST(TnrSim, TheCampusRouteIsChosenByNameAndItsWheelsSlipUnlessToldOtherwise) {
+  TempDir dir;
+  auto r = run_tnr("sim --world campus --route outer --seconds 1 --json --out " + (dir / "outer").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["route"], "outer");
+  EXPECT_NEAR(j["route_length_m"].get<double>(), 284.0, 0.5);
+  EXPECT_DOUBLE_EQ(j["wheel_slip"].get<double>(), 0.02);
+  r = run_tnr("sim --world campus --seconds 1 --slip 0 --json --out " + (dir / "inner").string());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["route"], "inner");  // the first
+  EXPECT_NEAR(j["route_length_m"].get<double>(), 188.0, 0.5);
+  EXPECT_DOUBLE_EQ(j["wheel_slip"].get<double>(), 0.0);
+  r = run_tnr("sim --world campus --route middle --out " + (dir / "x").string());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no route named \"middle\" (this world's: inner, outer)"), std::string::npos) << r.err;
+}
+
 TEST(TnrSim, TheIndependentNpmDecoderReadsTheCaptureAsTnrDoes) {
   const std::filesystem::path modules = std::filesystem::path(tnr::test::build_dir()) / "peer" / "node_modules";
   if (std::system("command -v node >/dev/null 2>&1") != 0 ||

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <Eigen/Geometry>
 #include <sstream>
+#include <tuple>
 #include <nlohmann/json.hpp>
 
 #include "test_support.hpp"
@@ -194,6 +195,43 @@ TEST_F(TeachRepeatCli, CtrlCWithKeepPartialCommitsTheRouteSoFar) {
   EXPECT_LT(j["scans"].get<int>(), 100);  // 10 Hz for 10 s
   const std::string csv = tnr::test::read_text(dir_->path() / "partial.csv");
   EXPECT_EQ(static_cast<int>(std::count(csv.begin(), csv.end(), '\n')), j["scans"].get<int>() + 1);  // header + a row a scan
+}
+
+// Teach's tilt held to the lidar's accelerometers (teach.gravity): on the flat loop world the
+// truth has no roll or pitch, and 30 s of chain stay within 0.5 deg of level and 0.2 m of
+// height; with the hold off (gain 0) the same pass drifts 1.6 deg in pitch and 0.38 m.
+TEST(TeachGravity, TheFlatLoopWorldsChainStaysLevelHeldToGravityAndDriftsWithoutIt) {
+  TempDir dir;
+  const std::string d = dir.path().string();
+  ASSERT_EQ(run_tnr("sim --world loop --seconds 30 --out " + d + "/teach").exit_code, 0);
+  std::filesystem::create_directories(dir / "off");
+  for (const char* f : {"icp.yaml", "elevation.yaml"})
+    std::filesystem::copy_file(std::filesystem::path(tnr::test::config_dir()) / f, dir / "off" / f);
+  std::string yaml = tnr::test::read_text(std::filesystem::path(tnr::test::config_dir()) / "teach_repeat.yaml");
+  const std::size_t at = yaml.find("    gain: 0.05");
+  ASSERT_NE(at, std::string::npos);
+  yaml.replace(at, 14, "    gain: 0.0 ");
+  tnr::test::write_text(dir / "off" / "teach_repeat.yaml", yaml);
+  auto tilt = [&](const std::string& name, const std::string& extra) {
+    const auto r = run_tnr("teach --lidar " + d + "/teach/lidar.pcap --base " + d + "/teach/base.candump --out " + d + "/" + name +
+                           ".tnrmap --json " + extra);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(run_tnr("inspect " + d + "/" + name + ".tnrmap --nodes " + d + "/" + name + ".csv").exit_code, 0);
+    double worst = 0, z_lo = 1e9, z_hi = -1e9;
+    for (const auto& n : tnr::test::read_numeric_csv(dir / (name + ".csv"))) {  // id,t,x,y,z,roll,pitch,yaw
+      worst = std::max({worst, std::abs(n[5]), std::abs(n[6])});
+      z_lo = std::min(z_lo, n[4]), z_hi = std::max(z_hi, n[4]);
+    }
+    return std::tuple{worst * 180 / M_PI, z_hi - z_lo, json_of(r)["gravity_corrections"].get<int>()};
+  };
+  const auto [held, held_z, corrections] = tilt("held", "");
+  const auto [drifted, drifted_z, none] = tilt("free", "--config " + d + "/off/teach_repeat.yaml");
+  EXPECT_LT(held, 0.5);
+  EXPECT_LT(held_z, 0.2);
+  EXPECT_GT(corrections, 200);  // of ~300 scans: not while turning or changing speed
+  EXPECT_EQ(none, 0);
+  EXPECT_GT(drifted, 2 * held);
+  EXPECT_GT(drifted_z, 2 * held_z);
 }
 
 TEST(TeachRepeatFar, AnOffsetFarOutsideTheToleranceIsReportedLostNeverWrong) {

@@ -26,6 +26,42 @@ std::vector<tnr::drivers::LidarPacket> monterey_position_packets() {
 }
 }  // namespace
 
+// The units' mounting (specific_force): each axis is sensed by two units, and on the real
+// monterey capture (a car at rest) the two readings of every axis agree, gravity on z. The
+// simulator's first mounting (unit 0 on x/y, unit 1 on y/z) put +g on x and y at once here.
+TEST(Hdl32ePositionPacket, TheRealCapturesTwoReadingsOfEachAxisAgreeWithGravityOnZ) {
+  const auto packets = monterey_position_packets();
+  double z = 0, dz = 0, dx = 0, dy = 0;
+  hdl::PositionPacket p;
+  for (const auto& packet : packets) {
+    ASSERT_EQ(hdl::parse_position_packet(packet.payload(), p), hdl::PositionPacketStatus::Ok);
+    const hdl::ImuReading u0 = hdl::to_si(p.imu[0]), u1 = hdl::to_si(p.imu[1]), u2 = hdl::to_si(p.imu[2]);
+    z += hdl::specific_force(p).z / static_cast<double>(packets.size());
+    dz += std::abs(u0.accel_x_m_s2 - u1.accel_x_m_s2) / static_cast<double>(packets.size());
+    dx += std::abs(u0.accel_y_m_s2 + u2.accel_x_m_s2) / static_cast<double>(packets.size());
+    dy += std::abs(u1.accel_y_m_s2 - u2.accel_y_m_s2) / static_cast<double>(packets.size());
+  }
+  EXPECT_NEAR(z, 9.4, 0.4);  // MEMS at ~1 g; the capture's median magnitude is 0.968 g
+  EXPECT_LT(dz, 0.5);
+  EXPECT_LT(dx, 0.5);
+  EXPECT_LT(dy, 0.5);
+}
+
+TEST(Hdl32ePositionPacket, SetImuWritesWhatSpecificForceAndAngularRateReadBack) {
+  hdl::PositionPacket p;
+  hdl::set_imu(p, {1.5, -2.0, 9.7}, {0.1, -0.2, 0.3});
+  const hdl::ImuVector f = hdl::specific_force(p), w = hdl::angular_rate(p);
+  const double a = 0.5 * 0.001221 * 9.80665, r = 0.5 * 0.09766 * std::numbers::pi / 180;  // half an LSB
+  EXPECT_NEAR(f.x, 1.5, a);
+  EXPECT_NEAR(f.y, -2.0, a);
+  EXPECT_NEAR(f.z, 9.7, a);
+  EXPECT_NEAR(w.x, 0.1, r);
+  EXPECT_NEAR(w.y, -0.2, r);
+  EXPECT_NEAR(w.z, 0.3, r);
+  hdl::set_imu(p, {0, 0, 100.0}, {});  // beyond 12 bits: clamped, not wrapped
+  EXPECT_EQ(p.imu[0].accel_x, 2047);
+}
+
 TEST(Hdl32ePositionPacket, SignExtendsTwelveBitFields) {
   EXPECT_EQ(hdl::sign_extend_12(0x0000), 0);
   EXPECT_EQ(hdl::sign_extend_12(0x07FF), 2047);

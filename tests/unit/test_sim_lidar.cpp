@@ -381,9 +381,15 @@ TEST(SimLidar, PositionPacketsParse) {
     EXPECT_NEAR(pos.timestamp_us, std::fmod(t, 3600.0) * 1e6, 1.0);
     EXPECT_NEAR(g.speed_m_s, 1.0, 0.06);  // 0.1 knot resolution
     EXPECT_NEAR(g.course_deg, 90.0, 0.1);
-    // At rest in rotation and at constant velocity: gravity on the z accelerometer only.
-    EXPECT_NEAR(hdl::to_si(pos.imu[1]).accel_y_m_s2, 9.80665, 0.02);
-    EXPECT_NEAR(hdl::to_si(pos.imu[0]).accel_x_m_s2, 0.0, 0.02);
+    // At rest in rotation and at constant velocity: gravity on the z accelerometers only (units
+    // 0 and 1's x, as on a real sensor), and so in the specific force.
+    EXPECT_NEAR(hdl::to_si(pos.imu[0]).accel_x_m_s2, 9.80665, 0.02);
+    EXPECT_NEAR(hdl::to_si(pos.imu[1]).accel_x_m_s2, 9.80665, 0.02);
+    EXPECT_NEAR(hdl::to_si(pos.imu[0]).accel_y_m_s2, 0.0, 0.02);
+    const hdl::ImuVector f = hdl::specific_force(pos);
+    EXPECT_NEAR(f.x, 0.0, 0.02);
+    EXPECT_NEAR(f.y, 0.0, 0.02);
+    EXPECT_NEAR(f.z, 9.80665, 0.02);
     for (const auto& u : pos.imu) EXPECT_EQ(u.gyro, 0);
     EXPECT_NEAR(hdl::to_si(pos.imu[0]).temperature_c, 40.0, 0.2);
     ++n;

@@ -21,7 +21,7 @@ namespace {
 
 using Eigen::Vector3d;
 constexpr double kEps = 1e-9;
-const char* const kWorlds[] = {"hallway", "terrace", "forest", "underpass", "loop"};
+const char* const kWorlds[] = {"hallway", "terrace", "forest", "underpass", "loop", "campus"};
 
 std::filesystem::path world_file(const std::string& name) {
   return std::filesystem::path(tnr::test::config_dir()) / "worlds" / (name + ".yaml");
@@ -268,6 +268,44 @@ TEST_P(SimWorldFile, PrintsCastsPerSecond) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Worlds, SimWorldFile, ::testing::ValuesIn(kWorlds));
+
+// Seed 002's campus: two named loops of the seed's lengths, each back at its start, both clear
+// of every obstacle (the kerbs, trees and buildings were placed clear of both), and the same
+// static world whichever route is asked for.
+TEST(SimCampus, HasAnInnerLoopOf188AndAnOuterOf284MetresBothClearAndBackAtTheirStart) {
+  const World inner = World::load(world_file("campus"), 1, 1, "inner"), outer = World::load(world_file("campus"), 1, 1, "outer");
+  EXPECT_EQ(inner.route_names(), (std::vector<std::string>{"inner", "outer"}));
+  for (const auto& [w, seed_length] : {std::pair{&inner, 188.0}, std::pair{&outer, 284.0}}) {
+    const auto& r = w->route();
+    double length = 0, worst = 1e9;
+    for (std::size_t i = 0; i + 1 < r.size(); ++i) {
+      const Eigen::Vector2d a(r[i].x, r[i].y), b(r[i + 1].x, r[i + 1].y);
+      length += (b - a).norm();
+      for (double f = 0; f <= 1.0; f += 0.1 / (b - a).norm()) worst = std::min(worst, w->clearance(a.x() + f * (b - a).x(), a.y() + f * (b - a).y()));
+    }
+    EXPECT_NEAR(length, seed_length, 0.5) << w->route_name();
+    EXPECT_EQ(r.front().x, r.back().x);
+    EXPECT_EQ(r.front().y, r.back().y);
+    EXPECT_GE(worst, 1.2) << w->route_name();  // keep_clear: the kerbs stand 1.6 m off the centre line
+  }
+  EXPECT_GT(inner.motion().slip, 0.0);  // outdoors: the wheels slip
+  const std::vector<Ray> rays = route_rays(inner, 2000, 3);
+  for (const Ray& ray : rays) {
+    Hit a, b;
+    ASSERT_EQ(inner.cast(ray, 0, 0.3, 100, a), outer.cast(ray, 0, 0.3, 100, b));
+    EXPECT_EQ(a.range, b.range);
+  }
+}
+
+TEST(SimCampus, AnUnknownRouteOrARouteOfAOneRouteWorldIsRefusedNamingTheRoutes) {
+  try {
+    World::load(world_file("campus"), 1, 1, "middle");
+    ADD_FAILURE() << "loaded";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("no route named \"middle\" (this world's: inner, outer)"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(World::load(world_file("loop"), 1, 1, "inner"), config::ConfigError);
+}
 
 TEST(SimWorld, HallwayWallsAndUnderpassDeck) {
   const World h = World::load(world_file("hallway"), 1, 1);

@@ -11,6 +11,7 @@ add_library(tnr_sim STATIC
   world_forest.cpp
   world_underpass.cpp
   world_loop.cpp
+  world_campus.cpp
   hdl32e_sim.cpp
   hdl32e_position_sim.cpp
   route_sim.cpp

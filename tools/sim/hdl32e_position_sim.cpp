@@ -96,23 +96,13 @@ hdl::PositionPacket simulate_position_packet(const SensorTrajectory& traj, doubl
   p.timestamp_us = timestamp_us;
   p.pps_status = 2;  // locked: the simulated GPS always has its PPS
 
-  // IMU. Specific force = acceleration minus gravity, in the lidar frame. The axis each unit
-  // senses is our assumption (the manual's figure gives the mounting, the gps_imu driver remaps
-  // it): unit 0 gyro z, accelerometers x/y; unit 1 gyro x, accelerometers y/z; unit 2 gyro y,
-  // accelerometers z/x.
+  // IMU. Specific force = acceleration minus gravity, in the lidar frame, written to the units
+  // as the sensor mounts them (fw::hdl32e::set_imu).
   const Motion m = motion_at(traj, std::clamp(t_s, traj.start_s(), traj.end_s()));
   const Eigen::Vector3d f =
       m.pose.linear().transpose() * (m.accel_world + Eigen::Vector3d(0, 0, hdl::kStandardGravity));
-  const Eigen::Vector3d w_deg = m.omega_lidar * (180.0 / std::numbers::pi);
-  constexpr int kGyroAxis[3] = {2, 0, 1}, kAccelX[3] = {0, 1, 2}, kAccelY[3] = {1, 2, 0};
-  const double accel_lsb = hdl::kAccelGPerLsb * hdl::kStandardGravity;
-  for (int u = 0; u < hdl::kImuUnits; ++u) {
-    auto& imu = p.imu[static_cast<std::size_t>(u)];
-    imu.gyro = to_counts(w_deg[kGyroAxis[u]], hdl::kGyroDegPerSecPerLsb);
-    imu.temperature = to_counts(kSensorTemperatureC - hdl::kTemperatureOffsetC, hdl::kTemperatureCPerLsb);
-    imu.accel_x = to_counts(f[kAccelX[u]], accel_lsb);
-    imu.accel_y = to_counts(f[kAccelY[u]], accel_lsb);
-  }
+  hdl::set_imu(p, {f.x(), f.y(), f.z()}, {m.omega_lidar.x(), m.omega_lidar.y(), m.omega_lidar.z()});
+  for (auto& imu : p.imu) imu.temperature = to_counts(kSensorTemperatureC - hdl::kTemperatureOffsetC, hdl::kTemperatureCPerLsb);
 
   // GPS: the fix of the last whole second.
   const double fix_t = std::floor(t_s);

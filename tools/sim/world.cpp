@@ -54,7 +54,7 @@ Ground read_ground(config::Section& s, WorldBuilder& b) {
 
 // People walk inside a region on straight back-and-forth paths or rectangular loops.
 void read_people(config::Section& s, World::Impl& impl, std::uint64_t motion_seed) {
-  std::vector<Waypoint> none;
+  const std::vector<std::vector<Waypoint>> none;
   WorldBuilder m(impl, none, motion_seed, 0.0);  // a separate stream: people may differ per pass
   const int count = m.integer(read_range(s, "count", 0, 100));
   const Range speed = read_range(s, "speed", 0.1, 3), path = read_range(s, "path_length", 1, 200);
@@ -94,37 +94,77 @@ void read_people(config::Section& s, World::Impl& impl, std::uint64_t motion_see
 
 }  // namespace
 
-World World::load(const std::filesystem::path& file_in, std::uint64_t seed, std::uint64_t motion_seed) {
+namespace {
+
+std::vector<Waypoint> read_waypoints(config::Section& s, const char* key) {
+  std::vector<Waypoint> route;
+  for (config::Section& wp : s.list(key)) {
+    route.push_back({wp.real("x", std::nullopt, -1e4, 1e4), wp.real("y", std::nullopt, -1e4, 1e4)});
+    wp.finish();
+  }
+  if (route.size() < 2) s.error(key, "expected at least 2 waypoints");
+  return route;
+}
+
+}  // namespace
+
+World World::load(const std::filesystem::path& file_in, std::uint64_t seed, std::uint64_t motion_seed,
+                  const std::string& route) {
   const std::filesystem::path file = resolve(file_in);
   config::ConfigFile cfg = config::ConfigFile::load(file);
   config::Section& root = cfg.root();
   World w;
   auto impl = std::make_shared<Impl>();
   w.name_ = root.text("name", std::nullopt);
-  const std::string kind = root.choice("kind", std::nullopt, {"hallway", "terrace", "forest", "underpass", "loop"});
-  for (config::Section& wp : root.list("route")) {
-    w.route_.push_back({wp.real("x", std::nullopt, -1e4, 1e4), wp.real("y", std::nullopt, -1e4, 1e4)});
-    wp.finish();
+  const std::string kind =
+      root.choice("kind", std::nullopt, {"hallway", "terrace", "forest", "underpass", "loop", "campus"});
+  // One `route:`, or named `routes:` (each {name, waypoints}); obstacles keep clear of all.
+  std::vector<std::vector<Waypoint>> routes;
+  if (root.has("routes")) {
+    for (config::Section& r : root.list("routes")) {
+      w.route_names_.push_back(r.text("name", std::nullopt));
+      routes.push_back(read_waypoints(r, "waypoints"));
+      r.finish();
+    }
+    std::size_t pick = 0;
+    while (!route.empty() && pick < routes.size() && w.route_names_[pick] != route) ++pick;
+    if (pick == routes.size()) {
+      std::string names;
+      for (const std::string& n : w.route_names_) names += (names.empty() ? "" : ", ") + n;
+      root.error("routes", "no route named \"" + route + "\" (this world's: " + names + ")");
+    }
+    w.route_ = routes[pick];
+    w.route_name_ = w.route_names_[pick];
+  } else {
+    if (!route.empty()) root.error("route", "this world has one route, not named routes (asked for \"" + route + "\")");
+    routes.push_back(read_waypoints(root, "route"));
+    w.route_ = routes.front();
   }
-  if (w.route_.size() < 2) root.error("route", "expected at least 2 waypoints");
   const double keep_clear = root.real("keep_clear", 1.0, 0.8, 10);
 
   {
     // The ground first: the builders place things on it and check clearance above it.
-    std::vector<Waypoint> none;
+    const std::vector<std::vector<Waypoint>> none;
     WorldBuilder gb(*impl, none, seed ^ 0x67726f756e64ull, 0.0);
     config::Section ground = root.child("ground");
     impl->ground = read_ground(ground, gb);
   }
-  WorldBuilder builder(*impl, w.route_, seed, keep_clear);
+  WorldBuilder builder(*impl, routes, seed, keep_clear);
   config::Section body = root.child(kind);
   if (kind == "hallway") build_hallway(body, builder);
   else if (kind == "terrace") build_terrace(body, builder);
   else if (kind == "forest") build_forest(body, builder);
   else if (kind == "underpass") build_underpass(body, builder);
-  else build_loop(body, builder);
+  else if (kind == "loop") build_loop(body, builder);
+  else build_campus(body, builder);
   body.finish();
   if (auto people = root.optional_child("people")) read_people(*people, *impl, motion_seed);
+  if (auto m = root.optional_child("motion")) {
+    w.motion_.slip = m->real("slip", 0.0, 0.0, 0.5);
+    w.motion_.speed_noise = m->real("speed_noise", -1.0, -1.0, 0.5);
+    w.motion_.heading_noise = m->real("heading_noise", -1.0, -1.0, 0.5);
+    m->finish();
+  }
   root.finish();
 
   std::uint32_t surface = static_cast<std::uint32_t>(impl->prims.size() + 1);

@@ -18,6 +18,13 @@ struct Waypoint {
   double x = 0, y = 0;
 };
 
+// How a world's ground treats the wheels when a pass does not say (outdoors: some slip), and
+// how noisily the route is driven; negative: the pass's own default.
+struct WorldMotion {
+  double slip = 0;
+  double speed_noise = -1, heading_noise = -1;
+};
+
 // A box that stands in the world for a while (an obstacle put on the route, then taken away):
 // axis-aligned in the world frame, seen by casts at times in [from_s, until_s).
 struct TimedBox {
@@ -30,8 +37,11 @@ struct TimedBox {
 class World {
  public:
   // Loads config/worlds/NAME.yaml (or any path ending in .yaml). `seed` fixes the static
-  // world; `motion_seed` the people's paths. Throws config::ConfigError naming file and key.
-  static World load(const std::filesystem::path& file, std::uint64_t seed, std::uint64_t motion_seed);
+  // world; `motion_seed` the people's paths; `route` picks one of a world's named routes (a
+  // campus's `inner` and `outer`; empty: its first, or the one `route:` of other worlds).
+  // Throws config::ConfigError naming file and key.
+  static World load(const std::filesystem::path& file, std::uint64_t seed, std::uint64_t motion_seed,
+                    const std::string& route = {});
 
   // The nearest surface along the ray within [min_range, max_range] at time t (people move).
   // Surfaces are thin shells; hit.normal faces the ray's origin (the side the sensor sees:
@@ -47,6 +57,9 @@ class World {
   // The route the teach pass drives, in the world frame (metres). Starts at the first point
   // facing the second.
   const std::vector<Waypoint>& route() const noexcept { return route_; }
+  const std::string& route_name() const noexcept { return route_name_; }  // empty: the world's only route
+  const std::vector<std::string>& route_names() const noexcept { return route_names_; }
+  const WorldMotion& motion() const noexcept { return motion_; }
   std::size_t surface_count() const noexcept;  // ground (0), static primitives, people (2 each), boxes
   std::size_t people_count() const noexcept;
   // Horizontal distance from (x, y) to the nearest static obstacle reaching into the robot's
@@ -66,6 +79,9 @@ class World {
  private:
   std::string name_;
   std::vector<Waypoint> route_;
+  std::string route_name_;
+  std::vector<std::string> route_names_;
+  WorldMotion motion_;
 };
 
 }  // namespace tnr::sim

@@ -25,18 +25,20 @@ Range read_range(config::Section& s, std::string_view key, double lo, double hi)
   return {v, v};
 }
 
-WorldBuilder::WorldBuilder(World::Impl& impl, const std::vector<Waypoint>& route, std::uint64_t seed,
+WorldBuilder::WorldBuilder(World::Impl& impl, const std::vector<std::vector<Waypoint>>& routes, std::uint64_t seed,
                            double keep_clear)
-    : impl_(impl), rng_(seed), keep_clear_(keep_clear) {
-  for (std::size_t i = 0; i + 1 < route.size(); ++i) {
-    const Eigen::Vector2d a(route[i].x, route[i].y), b(route[i + 1].x, route[i + 1].y);
-    const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.2)));
-    for (int k = 0; k <= steps; ++k) {
-      const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(k) / steps);
-      samples_.emplace_back(p.x(), p.y(), impl.ground.height(p.x(), p.y()));
+    : impl_(impl), routes_(routes), rng_(seed), keep_clear_(keep_clear) {
+  for (const std::vector<Waypoint>& route : routes) {
+    for (std::size_t i = 0; i + 1 < route.size(); ++i) {
+      const Eigen::Vector2d a(route[i].x, route[i].y), b(route[i + 1].x, route[i + 1].y);
+      const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / 0.2)));
+      for (int k = 0; k <= steps; ++k) {
+        const Eigen::Vector2d p = a + (b - a) * (static_cast<double>(k) / steps);
+        samples_.emplace_back(p.x(), p.y(), impl.ground.height(p.x(), p.y()));
+      }
     }
+    if (route.size() == 1) samples_.emplace_back(route[0].x, route[0].y, impl.ground.height(route[0].x, route[0].y));
   }
-  if (route.size() == 1) samples_.emplace_back(route[0].x, route[0].y, impl.ground.height(route[0].x, route[0].y));
 }
 
 double WorldBuilder::uniform(double lo, double hi) noexcept {

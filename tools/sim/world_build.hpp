@@ -20,7 +20,8 @@ Range read_range(config::Section& s, std::string_view key, double lo, double hi)
 
 class WorldBuilder {
  public:
-  WorldBuilder(World::Impl& impl, const std::vector<Waypoint>& route, std::uint64_t seed, double keep_clear);
+  // `routes`: every route of the world (a campus has two); obstacles keep clear of them all.
+  WorldBuilder(World::Impl& impl, const std::vector<std::vector<Waypoint>>& routes, std::uint64_t seed, double keep_clear);
 
   // Draws. std::mt19937_64's sequence is fixed by the standard; the distributions are not,
   // so the mapping to doubles is written out: the same seed gives the same world anywhere.
@@ -48,9 +49,11 @@ class WorldBuilder {
     return placed;
   }
   World::Impl& impl() noexcept { return impl_; }
+  const std::vector<std::vector<Waypoint>>& routes() const noexcept { return routes_; }
 
  private:
   World::Impl& impl_;
+  std::vector<std::vector<Waypoint>> routes_;
   std::vector<Eigen::Vector3d> samples_;  // route points every 0.2 m, with the ground height
   std::mt19937_64 rng_;
   double keep_clear_;
@@ -62,5 +65,6 @@ void build_terrace(config::Section& s, WorldBuilder& b);
 void build_forest(config::Section& s, WorldBuilder& b);
 void build_underpass(config::Section& s, WorldBuilder& b);
 void build_loop(config::Section& s, WorldBuilder& b);
+void build_campus(config::Section& s, WorldBuilder& b);
 
 }  // namespace tnr::sim

@@ -68,6 +68,7 @@ void add_eval_command(CLI::App& root, CommandList& commands);
 void add_status_command(CLI::App& root, CommandList& commands);  // tnr status: a running tnr's state
 void add_envelope_command(CLI::App& root, CommandList& commands);  // tnr envelope data|train|predict|eval (seed 001)
 void add_loopclose_command(CLI::App& root, CommandList& commands);  // tnr loopclose (seed 002, Section 5)
+void add_map_command(CLI::App& root, CommandList& commands);  // tnr map export: the global elevation map (issue #16)
 // `tnr base record`, registered under the `base` node by add_base_command.
 void add_base_record_command(CLI::App& base, CommandList& commands);
 

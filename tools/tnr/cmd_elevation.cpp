@@ -14,8 +14,8 @@
 #include "tnr/cli_support.hpp"
 #include "tnr/cloud_files.hpp"
 #include "tnr/config/config_file.hpp"
+#include "tnr/elevation_output.hpp"
 #include "tnr/elevation_settings.hpp"
-#include "tnr/png_image.hpp"
 
 namespace tnr::tools {
 namespace {
@@ -41,59 +41,13 @@ bool parse_origin(const std::string& s, Eigen::Vector3d& out) {
   return k == 3;
 }
 
-// Class colours in the spirit of seed 002 Figs 4-5: traversable green, vertical red, gap blue.
-constexpr Rgb kClassColour[mapping::kPointClassCount] = {
-    {190, 190, 190},  // unknown
-    {60, 170, 75},    // traversable
-    {230, 190, 40},   // above
-    {215, 40, 40},    // vertical
-    {40, 90, 220},    // gap
-    {160, 60, 200},   // edge
-};
-
+// The picture of tnr/elevation_output.hpp, with the sensor's cell marked as a cross.
 std::string draw_png(const mapping::ElevationMap& map, const std::string& path) {
-  const int n = map.cells_per_side();
-  const int px = std::max(1, 800 / n);
-  const int side = n * px, panel = 150, margin = 10;
-  PngImage img(side + panel + 2 * margin, side + 2 * margin, {255, 255, 255});
-  img.fill_rect(margin - 1, margin - 1, margin + side, margin + side, {235, 235, 235});
-  map.for_each_observed([&](const mapping::CellView& v) {
-    const double res = map.config().resolution_m;
-    const Eigen::Vector2d lo = map.centre() - Eigen::Vector2d::Constant(res * (n / 2) + res / 2);
-    const int col = static_cast<int>(std::floor((v.centre.x() - lo.x()) / res));
-    const int row = n - 1 - static_cast<int>(std::floor((v.centre.y() - lo.y()) / res));  // map y up
-    img.fill_rect(margin + col * px, margin + row * px, margin + (col + 1) * px - 1, margin + (row + 1) * px - 1,
-                  kClassColour[mapping::index_of(v.cls)]);
-  });
-  // The sensor's cell, as a cross.
-  const int c = margin + (n / 2) * px + px / 2;
-  img.line(c - 6, c, c + 6, c, {0, 0, 0});
-  img.line(c, c - 6, c, c + 6, {0, 0, 0});
-  // Legend.
-  const int lx = margin + side + 12;
-  img.text(lx, margin, "CLASSES", {0, 0, 0}, 1);
-  for (std::size_t k = 1; k <= mapping::kPointClassCount; ++k) {
-    const std::size_t cls = k % mapping::kPointClassCount;  // unknown last
-    const int y = margin + 16 + static_cast<int>(k - 1) * 16;
-    img.fill_rect(lx, y, lx + 10, y + 10, kClassColour[cls]);
-    img.text(lx + 16, y + 2, std::string(mapping::kPointClassNames[cls]), {0, 0, 0}, 1);
-  }
-  img.fill_rect(lx, margin + 16 + 6 * 16, lx + 10, margin + 16 + 6 * 16 + 10, {235, 235, 235});
-  img.text(lx + 16, margin + 16 + 6 * 16 + 2, "not observed", {0, 0, 0}, 1);
-  // Scale bar: a round length near a fifth of the map.
-  const double size = n * map.config().resolution_m;
-  double bar = 1;
-  for (double step : {0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0})
-    if (step <= size / 5) bar = step;
-  const int bar_px = static_cast<int>(std::lround(bar / map.config().resolution_m * px));
-  const int by = margin + side - 20;
-  img.fill_rect(lx, by, lx + bar_px, by + 3, {0, 0, 0});
-  img.line(lx, by - 4, lx, by + 7, {0, 0, 0});
-  img.line(lx + bar_px, by - 4, lx + bar_px, by + 7, {0, 0, 0});
-  char label[32];
-  std::snprintf(label, sizeof label, "%g m", bar);
-  img.text(lx, by - 14, label, {0, 0, 0}, 1);
-  return img.write(path);
+  ElevationPicture p = draw_elevation(map);
+  const int c = p.margin + (p.cells / 2) * p.cell_px + p.cell_px / 2;
+  p.image.line(c - 6, c, c + 6, c, {0, 0, 0});
+  p.image.line(c, c - 6, c, c + 6, {0, 0, 0});
+  return p.image.write(path);
 }
 
 int run_elevation(const ElevationOptions& o) {
@@ -145,14 +99,7 @@ int run_elevation(const ElevationOptions& o) {
 
   std::ofstream csv(o.out);
   if (!csv) return fail(name, kExitRuntime, "cannot write " + o.out);
-  csv << "x,y,class,height,variance,lowest,mean,spread,min_z,max_z,count,intervals\n";
-  char line[256];
-  map.for_each_observed([&](const mapping::CellView& v) {
-    std::snprintf(line, sizeof line, "%.3f,%.3f,%s,%.4f,%.6g,%.4f,%.4f,%.6g,%.4f,%.4f,%u,%u\n", v.centre.x(), v.centre.y(),
-                  std::string(mapping::to_string(v.cls)).c_str(), v.height, v.variance, v.lowest, v.mean, v.height_spread,
-                  v.min_z, v.max_z, v.count, static_cast<unsigned>(v.intervals));
-    csv << line;
-  });
+  write_cells_csv(map, csv);
   csv.close();
   if (!csv) return fail(name, kExitRuntime, "cannot write " + o.out);
   if (!o.png.empty()) {

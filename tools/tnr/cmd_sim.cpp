@@ -63,7 +63,7 @@ int simulate_route_files(const SimRequest& o, nlohmann::json& meta_out, std::str
   try {
     base = load_base_settings(config_path(o.config, "husky_a300.yaml"));
     // The static world comes from --seed alone; the people's motion differs between passes.
-    world = std::make_unique<sim::World>(sim::World::load(world_file, o.seed, o.seed * 2 + (repeat ? 1 : 0)));
+    world = std::make_unique<sim::World>(sim::World::load(world_file, o.seed, o.seed * 2 + (repeat ? 1 : 0), o.route));
   } catch (const config::ConfigError& e) {
     return fail(name, kExitUsage, e.what());
   }
@@ -80,9 +80,12 @@ int simulate_route_files(const SimRequest& o, nlohmann::json& meta_out, std::str
   rc.offset_ramp_m = o.offset_ramp;
   rc.seed = o.seed * 2 + (repeat ? 1 : 0);
   // A repeat is never driven exactly as taught.
-  rc.speed_noise_sd = o.speed_noise >= 0 ? o.speed_noise : (repeat ? 0.02 : 0.0);
-  rc.heading_noise_sd_rad_s = o.heading_noise >= 0 ? o.heading_noise : (repeat ? 0.02 : 0.0);
-  rc.wheel_slip = o.slip;
+  // Unset flags take the world's motion (a campus slips), then the pass's default.
+  const sim::WorldMotion& wm = world->motion();
+  rc.speed_noise_sd = o.speed_noise >= 0 ? o.speed_noise : wm.speed_noise >= 0 ? wm.speed_noise : (repeat ? 0.02 : 0.0);
+  rc.heading_noise_sd_rad_s =
+      o.heading_noise >= 0 ? o.heading_noise : wm.heading_noise >= 0 ? wm.heading_noise : (repeat ? 0.02 : 0.0);
+  rc.wheel_slip = o.slip >= 0 ? o.slip : wm.slip;
   rc.lidar_extrinsic = base.lidar_extrinsic;
   auto log = drivers::CandumpWriter::open((dir / "base.candump").string());
   if (!log.writer) return fail(name, kExitRuntime, log.error);
@@ -121,6 +124,7 @@ int simulate_route_files(const SimRequest& o, nlohmann::json& meta_out, std::str
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   const double sim_seconds = route.trajectory->end_s() - route.trajectory->start_s();
   nlohmann::json meta = {{"world", world->name()},
+                         {"route", world->route_name()},
                          {"world_file", world_file.string()},
                          {"seed", o.seed},
                          {"pass", o.pass},
@@ -195,7 +199,7 @@ int serve_config(const SimRequest& o, const sim::World& world, const BaseSetting
   c.out_dir = o.out;
   c.base = base.driver;
   c.lidar_extrinsic = base.lidar_extrinsic;
-  c.wheel_slip = o.slip;
+  c.wheel_slip = o.slip >= 0 ? o.slip : world.motion().slip;
   c.lidar.rpm = o.rpm;
   c.lidar.dual_return = o.dual;
   c.lidar_port = static_cast<std::uint16_t>(o.lidar_port);
@@ -273,7 +277,7 @@ int run_serve(const SimRequest& o) {
   try {
     base = load_base_settings(config_path(o.config, "husky_a300.yaml"));
     // The static world of a pass with this seed; the people walk as in its repeat.
-    world = std::make_unique<sim::World>(sim::World::load(world_file, o.seed, o.seed * 2 + 1));
+    world = std::make_unique<sim::World>(sim::World::load(world_file, o.seed, o.seed * 2 + 1, o.route));
   } catch (const config::ConfigError& e) {
     return fail("sim", kExitUsage, e.what());
   }
@@ -364,7 +368,7 @@ void add_serve_options(CLI::App& app, SimRequest& o) {
 void add_sim_command(CLI::App& root, CommandList& commands) {
   auto o = std::make_shared<SimRequest>();
   CLI::App* app = root.add_subcommand("sim", "Simulate a route: HDL-32E capture, base log, ground truth");
-  app->add_option("--world", o->world, "hallway, terrace, forest, underpass, loop (config/worlds/), or a world .yaml")
+  app->add_option("--world", o->world, "hallway, terrace, forest, underpass, loop, campus (config/worlds/), or a world .yaml")
       ->required();
   app->add_option("--pass", o->pass, "teach, or repeat (noisy, may be offset)")
       ->check(CLI::IsMember({"teach", "repeat"}))
@@ -380,8 +384,9 @@ void add_sim_command(CLI::App& root, CommandList& commands) {
   app->add_option("--config", o->config, "Base settings YAML (default: config/husky_a300.yaml)");
   app->add_option("--rpm", o->rpm, "Lidar rotation speed")->check(CLI::Range(300.0, 1200.0))->capture_default_str();
   app->add_flag("--dual", o->dual, "Dual-return mode");
-  app->add_option("--slip", o->slip, "Wheel slip: the fraction of wheel travel that does not move the base")
+  app->add_option("--slip", o->slip, "Wheel slip: the fraction of wheel travel that does not move the base (default: the world's)")
       ->check(CLI::Range(0.0, 0.5));
+  app->add_option("--route", o->route, "A world's named route (campus: inner 188 m, outer 284 m; default: its first)");
   app->add_option("--speed-noise", o->speed_noise, "Relative speed noise (sd) per control period")->check(CLI::Range(0.0, 0.5));
   app->add_option("--heading-noise", o->heading_noise, "Turn-rate noise (sd, rad/s)")->check(CLI::Range(0.0, 0.5));
   app->add_flag("--json", o->json, "Print the run's description as one JSON object");

@@ -143,6 +143,7 @@ int run_teach(const TeachOptions& o) {
                         {"icp_accepted", c.icp_accepted},
                         {"odometry_only", c.odometry_only},
                         {"target_waits", c.target_waits},
+                        {"gravity_corrections", c.gravity_corrections},
                         {"skipped", c.skipped + pass.scans_without_odometry},
                         {"odometry_samples", pass.odometry_samples},
                         {"base_faults", fault_names(pass.base_faults)},

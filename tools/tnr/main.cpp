@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   add_status_command(app, commands);
   add_envelope_command(app, commands);
   add_loopclose_command(app, commands);
+  add_map_command(app, commands);
 
   try {
     app.parse(argc, argv);

@@ -18,7 +18,8 @@ struct SimRequest {
   std::string config;
   bool dual = false;
   double rpm = 600;
-  double slip = 0;                            // fraction of wheel travel lost (odometry overestimates)
+  std::string route;                          // a world's named route (campus: inner, outer); empty: its first
+  double slip = -1;                           // fraction of wheel travel lost (odometry overestimates); -1: the world's
   double speed_noise = -1, heading_noise = -1;  // -1: the pass's default (0 teach, 0.02 repeat)
   bool json = false;
 

@@ -78,6 +78,13 @@ TeachRepeatSettings load_teach_repeat_settings(const std::filesystem::path& file
     c.max_prior_jump_rad = t->real("max_prior_jump_deg", 11.5, 0.0, 180.0) * kDeg;
     c.min_inlier_ratio = t->real("min_inlier_ratio", 0.3, 0.0, 1.0);
     s.odometry_buffer = static_cast<std::size_t>(t->integer("odometry_buffer", 4096, 16, 1 << 22));
+    if (auto g = t->optional_child("gravity")) {
+      c.gravity.gain = g->real("gain", c.gravity.gain, 0.0, 1.0);
+      c.gravity.max_force_error = g->real("max_force_error", c.gravity.max_force_error, 0.0, 1.0);
+      c.gravity.max_turn_rate_rad_s = g->real("max_turn_rate_deg_s", c.gravity.max_turn_rate_rad_s / kDeg, 0.0, 360.0) * kDeg;
+      c.gravity.max_speed_change_m_s2 = g->real("max_speed_change", c.gravity.max_speed_change_m_s2, 0.0, 100.0);
+      g->finish();
+    }
     t->finish();
   }
   if (auto r = root.optional_child("repeat")) {

@@ -31,6 +31,12 @@ struct PositionState {
   fw::nmea::Gprmc gprmc{};
 };
 
+// The position packets' specific force summed since the last scan left the driver.
+struct ImuWindow {
+  double sum[3] = {0, 0, 0};
+  std::uint32_t packets = 0;
+};
+
 class Hdl32eDriver {
  public:
   Hdl32eDriver(LidarSource& source, const DecoderSettings& decoder, const AssemblerSettings& assembler);
@@ -52,6 +58,7 @@ class Hdl32eDriver {
   ScanAssembler assembler_;
   LidarPacket packet_;
   PositionState position_;
+  ImuWindow imu_;
   std::uint64_t silences_ = 0;
 };
 

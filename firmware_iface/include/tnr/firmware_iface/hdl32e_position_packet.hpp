@@ -45,6 +45,21 @@ struct ImuReading {
 };
 ImuReading to_si(const ImuRaw& raw) noexcept;
 
+// The sensor's specific force (m/s^2: acceleration minus gravity, so +g on z at rest upright)
+// and angular rate (rad/s), in its own frame, from the three units. Each accelerometer axis is
+// sensed by two units and is their mean: z = (u0.x + u1.x) / 2, x = (u0.y - u2.x) / 2,
+// y = (u1.y + u2.y) / 2; rates x = u1, y = -u0, z = u2. The mounting as Velodyne's position
+// packet converters remap it, and as real captures confirm: a level HDL-32E reads ~+g on the
+// x accelerometers of units 0 and 1 alike (docs/protocols.md 1.5).
+struct ImuVector {
+  double x = 0, y = 0, z = 0;
+};
+ImuVector specific_force(const PositionPacket& packet) noexcept;
+ImuVector angular_rate(const PositionPacket& packet) noexcept;
+// The inverse (the simulator's): the units' counts for a specific force and rate, rounded and
+// clamped to 12 bits. Temperatures are left as they are.
+void set_imu(PositionPacket& packet, const ImuVector& force_m_s2, const ImuVector& rate_rad_s) noexcept;
+
 enum class PositionPacketStatus : std::uint8_t { Ok, WrongSize };
 PositionPacketStatus parse_position_packet(std::span<const std::uint8_t> bytes, PositionPacket& out) noexcept;
 void encode_position_packet(const PositionPacket& packet,

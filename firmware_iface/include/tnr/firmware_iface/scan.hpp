@@ -3,6 +3,7 @@
 // Every array is sized once; push() writes in place and never allocates, so a scan buffer
 // can be reused for the whole run (docs/DESIGN.md "Fixed memory"). Axes: x forward, y left, z up.
 #include <cstddef>
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -47,6 +48,11 @@ struct ScanInfo {
   std::uint32_t lost_packets = 0;  // estimated number of packets missing inside this scan
   std::uint16_t first_azimuth = 0, last_azimuth = 0;  // of the first/last firing sequence, 0.01 deg
   std::uint8_t return_mode = 0;  // the packets' return-mode byte (0x37/0x38/0x39)
+  // The sensor's mean specific force (m/s^2, its own frame: +g on z at rest upright) over the
+  // position packets received while this scan was assembled (the HDL-32E's accelerometers,
+  // fw::hdl32e::specific_force), and how many there were: 0 when the stream has none.
+  std::array<float, 3> specific_force_m_s2{};
+  std::uint16_t imu_packets = 0;
 
   // A whole revolution: it began at the cut and ended at the next one.
   bool complete() const noexcept { return starts_at_cut && end == ScanEnd::Cut; }

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "tnr/firmware_iface/scan.hpp"
+#include "tnr/localisation/gravity_tilt.hpp"
 #include "tnr/localisation/icp.hpp"
 #include "tnr/localisation/local_map_builder.hpp"
 #include "tnr/localisation/odometry_track.hpp"
@@ -36,6 +37,7 @@ struct TeachConfig {
   bool icp_odometry = true;  // false: odometry alone places the nodes
   bool fuse_prior = true;    // fuse ICP with the odometry increment (prior_fusion.hpp)
   OdometryPriorModel prior;
+  GravityTiltConfig gravity;  // the tilt held to the lidar's accelerometers (gravity_tilt.hpp)
 };
 
 enum class TeachEvent : std::uint8_t {
@@ -71,6 +73,7 @@ struct TeachNode {
 struct TeachCounters {
   std::uint64_t scans = 0, nodes = 0, icp_accepted = 0, odometry_only = 0, skipped = 0;
   std::uint64_t target_waits = 0;  // scans that waited for the new node's target to be built
+  std::uint64_t gravity_corrections = 0;  // scans whose tilt was moved towards the accelerometers'
   double distance_m = 0;  // along the node chain
 };
 
@@ -100,8 +103,10 @@ class TeachMapper {
   TeachCounters counters_;
   bool have_node_ = false;
   // The last scan: its pose relative to the current node, and its time (for the odometry delta).
+  GravityTiltInput gravity_input(const fw::Scan& scan, const Eigen::Isometry3d& increment, double t) const noexcept;
   Eigen::Isometry3d T_node_last_ = Eigen::Isometry3d::Identity();
   double last_time_s_ = 0;
+  double last_speed_m_s_ = 0;  // the base's, over the previous scan (gravity's motion gate)
   std::uint64_t seed_ = 1;
 };
 
