@@ -8,7 +8,8 @@ input:
   voxel: 0.25           # voxel-grid downsampling of both clouds before ICP (0: off)
 registration:
   metric: gicp            # gicp (plane-regularised GICP, small_gicp style) | point_to_plane | point_to_point
-  class_aware: false      # seed 002 eq. (4): pairs only within a point class (needs classified clouds)
+  class_aware: false      # seed 002 eq. (4): pairs by point class (needs classified clouds): ground to
+                          # ground, vertical/gap/edge to their own or unknown/above, unknown/above to any
   max_iterations: 40
   translation_epsilon: 0.001   # converged when an update moves less than this ...
   rotation_epsilon: 0.001      # ... and turns less than this
