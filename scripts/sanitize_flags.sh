@@ -27,6 +27,11 @@ TNR_SANITIZE_FLAGS=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITH
 #    and the loop world's teach + loop closing (an 85 m pass): the screen and the screened
 #    tester run in LocalisesScreen.*, the pose graph and the loop candidates in PoseGraph.* and
 #    LoopCandidates.*, a refused map in LoopCloseCli.AMapThatIsNot...;
+#  - the passes that end early, the tilt held to gravity and the route's elevation map through
+#    the CLI (each process simulates and teaches a pass first: 25-47 s, 233 s and 93-99 s each
+#    under ASan, against 1-4, 10 and 4 s in release): the odometry replay's clock check and the
+#    refused logs in TnrOdom.*, the map store's verification and temporaries in MapStore.*,
+#    the gravity correction in GravityTilt.*, the elevation map at UTM scale in ElevationCli.*;
 #  - the Debian package's checks Package.* (tests/package/): they pack and lint the release
 #    build's binary, which a sanitized tnr is not; the config lookup and the units still run.
-TNR_SANITIZE_SKIP='^(Package\.|TeachRepeat\.|PruneSim\.HallwayKeepsAFractionBelowTheForest$|PruneSim\.DeterministicAndThreadCountIndependent$|Cli\.DemoTeachesPrunesAndRepeatsASimulatedRoute$|ClosedLoop\.|RepeatDriveCli\.(CtrlC|TheSameDrive)|StatusCli\.|TeachRepeatCli\.PrunedMapStillLocalisesTheRepeatAtItsOffset$|EnvelopeCli\.PruneSkips|LoopCloseCli\.ATeachPass)'
+TNR_SANITIZE_SKIP='^(Package\.|TeachRepeat\.|PruneSim\.HallwayKeepsAFractionBelowTheForest$|PruneSim\.DeterministicAndThreadCountIndependent$|Cli\.DemoTeachesPrunesAndRepeatsASimulatedRoute$|ClosedLoop\.|RepeatDriveCli\.(CtrlC|TheSameDrive)|StatusCli\.|TeachRepeatCli\.PrunedMapStillLocalisesTheRepeatAtItsOffset$|EnvelopeCli\.PruneSkips|LoopCloseCli\.ATeachPass|PassIntegrity\.|TeachGravity\.|MapExportCli\.)'
