@@ -97,9 +97,10 @@ TEST_F(MapExportCli, TheCsvHasOneRowPerObservedCellOfAKnownClassAndTheJsonCounts
   EXPECT_GT(counted["vertical"], 0u);                   // and its walls
   const auto nodes = tnr::test::read_numeric_csv(path("nodes.csv"));
   EXPECT_EQ(j["nodes"].get<std::size_t>(), nodes.size());
-  // The shipped 10 cm fits this route; the grid holds the route's box and the margin.
-  EXPECT_EQ(j["resolution_m"].get<double>(), 0.1);
-  EXPECT_EQ(j["resolution_from"], "config");
+  // The grid holds the route's box and the margin, its cells not finer than the local maps'
+  // voxel (the shipped icp.yaml's 0.25 m, stored in the map): finer cells leave empty rows.
+  EXPECT_EQ(j["resolution_m"].get<double>(), 0.25);
+  EXPECT_EQ(j["resolution_from"], "voxel");
   const double box = std::max(j["route_box_m"][0].get<double>(), j["route_box_m"][1].get<double>());
   EXPECT_GT(box, 10.0);
   EXPECT_GE(j["size_m"].get<double>(), box + 2 * j["margin_m"].get<double>());

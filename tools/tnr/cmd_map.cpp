@@ -96,6 +96,20 @@ void export_legend_entry(ElevationPicture& p, int& y, Rgb c, const std::string& 
   y += 16;
 }
 
+
+// The voxel of the ICP input grid the map was taught with (its stored icp.yaml, `input.voxel`),
+// or 0 when the map does not say (or says it unreadably: the export then keeps elevation.yaml's).
+double local_map_voxel_m(const mapping::MapMetadata& meta) {
+  if (meta.icp_config.empty()) return 0.0;
+  try {
+    auto cfg = config::ConfigFile::parse(meta.icp_config, "the map's icp.yaml");
+    auto input = cfg.root().optional_child("input");
+    return input ? input->real("voxel", 0.0, 0.0, 10.0) : 0.0;
+  } catch (const config::ConfigError&) {
+    return 0.0;
+  }
+}
+
 int run_map_export(const MapExportOptions& o) {
   const char* name = "map export";
   const auto t_start = std::chrono::steady_clock::now();
@@ -169,6 +183,12 @@ int run_map_export(const MapExportOptions& o) {
   double res = settings.map.resolution_m;
   std::string resolution_from = "config";
   std::string resolution_note;
+  // Never finer than the local maps' own voxel (one point per voxel: finer cells leave empty
+  // rows along a straight stretch, 8 of 65 nodes without a 0.1 m cell under them).
+  if (const double voxel = local_map_voxel_m(reader.metadata()); !o.resolution && voxel > res) {
+    res = voxel;
+    resolution_from = "voxel";
+  }
   if (o.resolution) {
     res = *o.resolution;
     resolution_from = "option";
