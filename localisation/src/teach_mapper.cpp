@@ -55,14 +55,14 @@ TeachMapper::TeachMapper(const TeachConfig& config, const IcpConfig& icp, const 
       node_cloud_(local_map.max_points),
       seed_(icp.seed) {}
 
-GravityTiltInput TeachMapper::gravity_input(const fw::Scan& scan, const Eigen::Isometry3d& increment, double t) const noexcept {
+GravityTiltInput TeachMapper::gravity_input(const fw::Scan& scan, const Eigen::Isometry3d& increment, double dt,
+                                            double speed_m_s) const noexcept {
   GravityTiltInput in;
   in.specific_force_m_s2 = scan.info().specific_force_m_s2;
   in.imu_packets = scan.info().imu_packets;
-  const double dt = t - last_time_s_;
-  if (last_time_s_ > 0 && dt > 1e-3) {
+  if (dt > 1e-3) {
     in.turn_rate_rad_s = rotation_angle_of(increment) / dt;
-    in.speed_change_m_s2 = (translation_of(increment) / dt - last_speed_m_s_) / dt;
+    in.speed_change_m_s2 = (speed_m_s - last_speed_m_s_) / dt;
   }
   return in;
 }
@@ -86,6 +86,10 @@ TeachStep TeachMapper::on_scan(const fw::Scan& scan, const OdometryTrack& odomet
 
   // The prior: the last pose moved by the odometry since.
   const Eigen::Isometry3d increment = odometry_delta(odometry, base_from_sensor_, last_time_s_, t);
+  // The base's motion over the scan, for the gravity hold's gate (none before the first scan).
+  const double dt = last_time_s_ > 0 ? t - last_time_s_ : 0.0;
+  const double speed_m_s = dt > 1e-3 ? translation_of(increment) / dt : 0.0;
+  const GravityTiltInput gravity = gravity_input(scan, increment, dt, speed_m_s);
   const Eigen::Isometry3d prior = have_node_ ? Eigen::Isometry3d(T_node_last_ * increment) : Eigen::Isometry3d::Identity();
   const Eigen::Isometry3d T_map_prior = have_node_ ? Eigen::Isometry3d(node_.T_map_sensor * prior)
                                                    : Eigen::Isometry3d(*odometry.pose(t) * base_from_sensor_);
@@ -101,7 +105,7 @@ TeachStep TeachMapper::on_scan(const fw::Scan& scan, const OdometryTrack& odomet
     at_rest.gain = at_rest.gain > 0 ? 1.0 : 0.0;
     bool tilted = false;
     step.T_map_sensor = T_map_prior;
-    step.T_map_sensor.linear() *= gravity_correction(T_map_prior.linear(), gravity_input(scan, increment, t), at_rest, &tilted);
+    step.T_map_sensor.linear() *= gravity_correction(T_map_prior.linear(), gravity, at_rest, &tilted);
     counters_.gravity_corrections += tilted ? 1 : 0;
     step.T_node_sensor = Eigen::Isometry3d::Identity();
   } else {
@@ -127,7 +131,7 @@ TeachStep TeachMapper::on_scan(const fw::Scan& scan, const OdometryTrack& odomet
     accepted ? ++counters_.icp_accepted : ++counters_.odometry_only;
     bool tilted = false;
     const Eigen::Matrix3d R_map_scan = node_.T_map_sensor.linear() * T_node_scan.linear();
-    T_node_scan.linear() *= gravity_correction(R_map_scan, gravity_input(scan, increment, t), config_.gravity, &tilted);
+    T_node_scan.linear() *= gravity_correction(R_map_scan, gravity, config_.gravity, &tilted);
     counters_.gravity_corrections += tilted ? 1 : 0;
     step.T_node_sensor = T_node_scan;
     step.T_map_sensor = node_.T_map_sensor * T_node_scan;
@@ -137,7 +141,7 @@ TeachStep TeachMapper::on_scan(const fw::Scan& scan, const OdometryTrack& odomet
     }
   }
 
-  last_speed_m_s_ = last_time_s_ > 0 && t > last_time_s_ ? translation_of(increment) / (t - last_time_s_) : 0.0;
+  last_speed_m_s_ = speed_m_s;
   last_time_s_ = t;
   if (!step.new_node) {
     T_node_last_ = step.T_node_sensor;

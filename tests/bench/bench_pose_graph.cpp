@@ -6,18 +6,14 @@
 
 #include <cmath>
 
+#include "tnr/localisation/odometry_track.hpp"
 #include "tnr/localisation/loop_closing/pose_graph.hpp"
 
 namespace lc = tnr::loc::loop_closing;
 
 namespace {
 
-Eigen::Isometry3d planar(double x, double y, double yaw) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  T.translation() = Eigen::Vector3d(x, y, 0);
-  return T;
-}
+using tnr::loc::planar_pose;
 
 struct Network {
   std::vector<Eigen::Isometry3d> chain;
@@ -31,11 +27,11 @@ Network circle(std::size_t n, std::size_t loop_links) {
   std::vector<Eigen::Isometry3d> truth;
   for (std::size_t k = 0; k <= n; ++k) {
     const double a = 2 * M_PI * static_cast<double>(k) / static_cast<double>(n);
-    truth.push_back(planar(r * std::sin(a), r - r * std::cos(a), a));
+    truth.push_back(planar_pose(r * std::sin(a), r - r * std::cos(a), a));
   }
   net.chain = {truth[0]};
   for (std::size_t k = 0; k < n; ++k) {
-    lc::PoseLink l{k, k + 1, truth[k].inverse() * truth[k + 1] * planar(0, 0, 0.2 * M_PI / 180),
+    lc::PoseLink l{k, k + 1, truth[k].inverse() * truth[k + 1] * planar_pose(0, 0, 0.2 * M_PI / 180),
                    Eigen::Matrix<double, 6, 6>::Identity() * 1e-4, false};
     net.links.push_back(l);
     net.chain.push_back(net.chain.back() * l.T_from_to);

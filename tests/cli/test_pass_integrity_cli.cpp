@@ -161,7 +161,7 @@ TEST_F(PassIntegrity, ABaseLogWhoseClockStepsBackFailsThePassNamingTheFrame) {
   EXPECT_NE(r.err.find("steps back"), std::string::npos) << r.err;
 }
 
-TEST_F(PassIntegrity, AReplayStoppedBySignalIsAFailureUnlessThePartIsAskedFor) {
+TEST_F(PassIntegrity, AReplayStoppedBySignalIsAFailureAndLeavesTheOldMap) {
   // At its recorded pace (as a live pass arrives), SIGINT after 3 s of the 6 s route.
   const std::string cmd = "timeout --preserve-status -s INT 3 " + tnr::test::quoted_tnr_path() + " teach --lidar " +
                           q(p("teach/lidar.pcap")) + " --base " + q(p("teach/base.candump")) + " --speed 1 --json --out ";

@@ -22,18 +22,13 @@
 
 #include "tnr/cloud_files.hpp"
 
+#include "fuzz_input_file.hpp"
+
 namespace {
 
 const std::string& temp_base() {
   static const std::string base = "/tmp/tnr_fuzz_cloud_" + std::to_string(::getpid());
   return base;
-}
-
-bool write_file(const std::string& path, const std::uint8_t* data, std::size_t size) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (f == nullptr) return false;
-  const bool ok = std::fwrite(data, 1, size, f) == size;
-  return std::fclose(f) == 0 && ok;
 }
 
 }  // namespace
@@ -44,7 +39,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static constexpr const char* kExtensions[] = {".ply", ".pcd", ".csv", ".txt"};
   const unsigned pick = data[0] % 4u;
   const std::string path = temp_base() + kExtensions[pick];
-  if (!write_file(path, data + 1, size - 1)) std::abort();  // the harness itself failed
+  if (!tnr::fuzz::write_input(path.c_str(), data + 1, size - 1)) std::abort();  // the harness itself failed
 
   if (pick == 3) {
     const TransformFile t = read_transform(path);

@@ -26,6 +26,8 @@
 #include "tnr/lidar_settings.hpp"
 #include "tnr/teach_repeat_settings.hpp"
 
+#include "fuzz_input_file.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -47,13 +49,6 @@ const fs::path& work_dir() {
   return dir;
 }
 
-bool write_file(const fs::path& path, const std::uint8_t* data, std::size_t size) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (f == nullptr) return false;
-  const bool ok = std::fwrite(data, 1, size, f) == size;
-  return std::fclose(f) == 0 && ok;
-}
-
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -61,7 +56,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (size == 0) return 0;
   const unsigned pick = data[0] % 8u;
   const fs::path file = work_dir() / (pick == 6 ? "fuzzed.xml" : "fuzzed.yaml");
-  if (pick != 7 && !write_file(file, data + 1, size - 1)) std::abort();  // the harness itself failed
+  if (pick != 7 && !tnr::fuzz::write_input(file.c_str(), data + 1, size - 1)) std::abort();  // the harness itself failed
   try {
     switch (pick) {
       case 0: {

@@ -22,18 +22,13 @@
 #include "tnr/map_sources.hpp"
 #include "tnr/repeat_records.hpp"
 
+#include "fuzz_input_file.hpp"
+
 namespace {
 
 const std::string& temp_path() {
   static const std::string path = "/tmp/tnr_fuzz_csv_" + std::to_string(::getpid()) + ".csv";
   return path;
-}
-
-bool write_file(const std::string& path, const std::uint8_t* data, std::size_t size) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (f == nullptr) return false;
-  const bool ok = std::fwrite(data, 1, size, f) == size;
-  return std::fclose(f) == 0 && ok;
 }
 
 }  // namespace
@@ -42,7 +37,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   using namespace tnr::tools;
   if (size == 0) return 0;
   const std::string& path = temp_path();
-  if (!write_file(path, data + 1, size - 1)) std::abort();  // the harness itself failed
+  if (!tnr::fuzz::write_input(path.c_str(), data + 1, size - 1)) std::abort();  // the harness itself failed
   std::string error;
   if (data[0] % 2 == 0) {
     GroundTruth truth;

@@ -5,18 +5,14 @@
 #include <cmath>
 #include <random>
 
+#include "tnr/localisation/odometry_track.hpp"
 #include "tnr/localisation/loop_closing/loop_closer.hpp"
 
 namespace lc = tnr::loc::loop_closing;
 
 namespace {
 
-Eigen::Isometry3d planar(double x, double y, double yaw) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  T.translation() = Eigen::Vector3d(x, y, 0);
-  return T;
-}
+using tnr::loc::planar_pose;
 
 // A 10 m square driven in 0.5 m steps (80 nodes, the last back at the start), the truth.
 std::vector<Eigen::Isometry3d> square() {
@@ -25,9 +21,9 @@ std::vector<Eigen::Isometry3d> square() {
     for (int k = 0; k < 20; ++k) {
       const double yaw = side * M_PI / 2, s = 0.5 * k;
       const Eigen::Vector2d c[] = {{0, 0}, {10, 0}, {10, 10}, {0, 10}};
-      p.push_back(planar(c[side].x() + s * std::cos(yaw), c[side].y() + s * std::sin(yaw), yaw));
+      p.push_back(planar_pose(c[side].x() + s * std::cos(yaw), c[side].y() + s * std::sin(yaw), yaw));
     }
-  p.push_back(planar(0, 0, 2 * M_PI));
+  p.push_back(planar_pose(0, 0, 2 * M_PI));
   return p;
 }
 
@@ -35,7 +31,7 @@ std::vector<Eigen::Isometry3d> square() {
 std::vector<lc::PoseLink> drifting_chain(const std::vector<Eigen::Isometry3d>& truth, std::vector<Eigen::Isometry3d>& dead_reckoned) {
   std::vector<lc::PoseLink> chain;
   dead_reckoned = {truth[0]};
-  const Eigen::Isometry3d bias = planar(0, 0, 0.2 * M_PI / 180);
+  const Eigen::Isometry3d bias = planar_pose(0, 0, 0.2 * M_PI / 180);
   for (std::size_t k = 0; k + 1 < truth.size(); ++k) {
     lc::PoseLink l;
     l.from = k, l.to = k + 1;
@@ -98,7 +94,7 @@ TEST(PoseGraph, AHuberLossBoundsAWrongLoopLinksPull) {
   good.covariance = Eigen::Matrix<double, 6, 6>::Identity() * 1e-4;
   lc::PoseLink wrong = good;  // node 78 matched to the start 1.5 m off (a look-alike place)
   wrong.to = truth.size() - 3;
-  wrong.T_from_to = truth.front().inverse() * truth[wrong.to] * planar(0, 1.5, 0);
+  wrong.T_from_to = truth.front().inverse() * truth[wrong.to] * planar_pose(0, 1.5, 0);
   links.push_back(good);
   links.push_back(wrong);
   lc::PoseGraphOptions robust;

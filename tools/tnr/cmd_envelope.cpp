@@ -45,7 +45,7 @@ int run_envelope_pairs(const EnvelopeOptions& o) {
   const char* name = "envelope data";
   std::string error;
   mapping::MapReader reader;
-  if (const auto st = reader.open(o.map); !st) return fail(name, kExitUsage, o.map + ": " + st.error);
+  if (const auto st = reader.open(o.map); !st) return fail(name, kExitUsage, with_path(o.map, st.error));
   nlohmann::json report;
   {
     std::ifstream in(o.prune_report);
@@ -266,12 +266,12 @@ std::string env_csv(const std::vector<NodePrediction>& nodes, const std::vector<
 // The map again with each node's corridor in its metadata (the nodes and edges untouched).
 bool write_corridor_map(const EnvelopeOptions& o, const std::vector<NodePrediction>& nodes, double level, std::string& error) {
   mapping::TopometricMap map;
-  if (const auto st = mapping::read_map(o.map, map); !st) return error = o.map + ": " + st.error, false;
+  if (const auto st = mapping::read_map(o.map, map); !st) return error = with_path(o.map, st.error), false;
   map.metadata.corridors.clear();
   for (const NodePrediction& n : nodes) map.metadata.corridors.push_back({n.node, n.corridor.left_m, n.corridor.right_m});
   map.metadata.corridor_level = level;
   map.metadata.corridor_model = std::filesystem::path(o.model).filename().string();
-  if (const auto st = mapping::write_map(o.write_map, map); !st) return error = o.write_map + ": " + st.error, false;
+  if (const auto st = mapping::write_map(o.write_map, map); !st) return error = with_path(o.write_map, st.error), false;
   return true;
 }
 
@@ -329,7 +329,7 @@ int run_envelope_predict(const EnvelopeOptions& o_in) {
   const auto gp = env::GaussianProcess::fit(m.data, m.theta);
   if (!gp) return fail(name, kExitUsage, o.model + ": its covariance is not positive definite");
   mapping::MapReader reader;
-  if (const auto st = reader.open(o.map); !st) return fail(name, kExitUsage, o.map + ": " + st.error);
+  if (const auto st = reader.open(o.map); !st) return fail(name, kExitUsage, with_path(o.map, st.error));
   std::vector<NodePrediction> nodes;
   const auto t0 = std::chrono::steady_clock::now();
   if (!predict_nodes(reader, m, *gp, offsets, level, nodes, error)) return fail(name, kExitRuntime, o.map + ": " + error);

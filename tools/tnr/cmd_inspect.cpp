@@ -45,11 +45,10 @@ std::string brief(const std::string& v) {
 int run_inspect(const InspectOptions& o) {
   const char* name = "inspect";
   mapping::MapReader reader;
-  if (auto s = reader.open(o.map); !s) return fail(name, kExitUsage, o.map + ": " + s.error);
+  if (auto s = reader.open(o.map); !s) return fail(name, kExitUsage, with_path(o.map, s.error));
+  if (auto s = mapping::verify_nodes(reader); !s) return fail(name, kExitUsage, with_path(o.map, s.error));
   std::uint64_t points = 0, raw_points = 0, blob_bytes = 0;
-  mapping::MapNode node;
   for (const auto& info : reader.nodes()) {
-    if (auto s = reader.load_node(info.id, node); !s) return fail(name, kExitUsage, o.map + ": " + s.error);
     points += info.points;
     raw_points += info.raw_points;
     blob_bytes += info.blob_bytes;

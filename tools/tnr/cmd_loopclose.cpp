@@ -96,7 +96,7 @@ int run_loopclose(const LoopCloseOptions& o) {
   }
   if (const std::string why = unwritable_any({o.out, o.report, o.plot}); !why.empty()) return fail(name, kExitUsage, why);
   mapping::MapReader reader;
-  if (const auto st = reader.open(o.map); !st) return fail(name, kExitUsage, o.map + ": " + st.error);
+  if (const auto st = reader.open(o.map); !st) return fail(name, kExitUsage, with_path(o.map, st.error));
   std::string error;
   std::vector<lc::PoseLink> chain;
   if (!chain_links(reader, chain, error)) return fail(name, kExitUsage, o.map + ": " + error);
@@ -125,12 +125,12 @@ int run_loopclose(const LoopCloseOptions& o) {
   if (!load_error.empty()) return fail(name, kExitUsage, o.map + ": " + load_error);
 
   mapping::TopometricMap map;
-  if (const auto st = mapping::read_map(o.map, map); !st) return fail(name, kExitUsage, o.map + ": " + st.error);
+  if (const auto st = mapping::read_map(o.map, map); !st) return fail(name, kExitUsage, with_path(o.map, st.error));
   for (std::size_t k = 0; k < map.nodes.size(); ++k) map.nodes[k].pose = r.poses[k];
   map.metadata.extra["loopclose.links"] = links_text(r.links, reader);
   map.metadata.extra["loopclose.source_map"] = o.map;
   map.metadata.extra["loopclose.loops_found"] = std::to_string(r.loops_found);
-  if (const auto st = mapping::write_map(o.out, map); !st) return fail(name, kExitRuntime, o.out + ": " + st.error);
+  if (const auto st = mapping::write_map(o.out, map); !st) return fail(name, kExitRuntime, with_path(o.out, st.error));
 
   const auto gap = [](const std::vector<Eigen::Isometry3d>& v) { return (v.back().translation() - v.front().translation()).norm(); };
   const std::size_t links = r.links.size();

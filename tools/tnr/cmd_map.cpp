@@ -17,6 +17,7 @@
 
 #include "tnr/base_bus.hpp"
 #include "tnr/cli_support.hpp"
+#include "tnr/localisation/odometry_track.hpp"
 #include "tnr/config/config_file.hpp"
 #include "tnr/elevation_output.hpp"
 #include "tnr/elevation_settings.hpp"
@@ -42,33 +43,10 @@ struct MapExportOptions {
   bool json = false;
 };
 
-// One sample of the wheel odometry: the log's clock, the base's planar pose in its odom frame.
-struct ExportOdomSample {
-  double t = 0;
-  drivers::Pose2 pose;
-};
-
-Eigen::Isometry2d export_planar(double x, double y, double yaw) {
-  Eigen::Isometry2d T = Eigen::Isometry2d::Identity();
-  T.translate(Eigen::Vector2d(x, y));
-  T.rotate(Eigen::Rotation2Dd(yaw));
-  return T;
-}
-
-Eigen::Isometry2d export_planar(const Eigen::Isometry3d& T) {
+// T's planar part (x, y, yaw), as the wheel odometry's frames are.
+Eigen::Isometry3d export_planar(const Eigen::Isometry3d& T) {
   const Eigen::Matrix3d& R = T.linear();
-  return export_planar(T.translation().x(), T.translation().y(), std::atan2(R(1, 0), R(0, 0)));
-}
-
-// The odometry at time t: interpolated between the samples around it (clamped to the ends).
-Eigen::Isometry2d export_odometry_at(const std::vector<ExportOdomSample>& s, double t) {
-  if (t <= s.front().t) return export_planar(s.front().pose.x, s.front().pose.y, s.front().pose.yaw);
-  if (t >= s.back().t) return export_planar(s.back().pose.x, s.back().pose.y, s.back().pose.yaw);
-  const auto hi = std::lower_bound(s.begin(), s.end(), t, [](const ExportOdomSample& a, double v) { return a.t < v; });
-  const auto lo = hi - 1;
-  const double f = hi->t > lo->t ? (t - lo->t) / (hi->t - lo->t) : 0.0;
-  const double dyaw = std::remainder(hi->pose.yaw - lo->pose.yaw, 2 * std::numbers::pi);
-  return export_planar(lo->pose.x + f * (hi->pose.x - lo->pose.x), lo->pose.y + f * (hi->pose.y - lo->pose.y), lo->pose.yaw + f * dyaw);
+  return loc::planar_pose(T.translation().x(), T.translation().y(), std::atan2(R(1, 0), R(0, 0)));
 }
 
 // The positions of a map's nodes (map frame, x y).
@@ -154,21 +132,23 @@ int run_map_export(const MapExportOptions& o) {
     drivers::CanOpenResult opened = open_base_bus(o.odometry, base, 0.0);
     if (!opened.bus) return fail(name, opened.bad_input ? kExitUsage : kExitRuntime, with_path(o.odometry, opened.error));
     OdomReplay replay(base);
-    std::vector<ExportOdomSample> samples;
-    replay.on_odometry = [&](double t, const drivers::Pose2& p) { samples.push_back({t, p}); };
+    std::vector<loc::OdometrySample> samples;
+    replay.on_odometry = [&](double t, const drivers::Pose2& p) { samples.push_back({t, p.x, p.y, p.yaw}); };
     if (!replay.run(*opened.bus)) return fail(name, replay.bad_log ? kExitUsage : kExitRuntime, o.odometry + ": " + replay.error);
     if (samples.empty()) return fail(name, kExitUsage, o.odometry + ": no odometry in the log");
+    loc::OdometryTrack track(samples.size());  // interpolates between samples, holds at the ends
+    for (const loc::OdometrySample& s : samples) track.push(s);
     const double t0 = reader.nodes().front().time_s;
     if (t0 < samples.front().t - 1.0 || t0 > samples.back().t + 1.0)
       warn(name, o.odometry + ": the odometry (" + std::to_string(samples.front().t) + " to " + std::to_string(samples.back().t) +
                      " s) does not cover the first node's time " + std::to_string(t0) + " s: aligned at its nearest end");
     const Eigen::Isometry3d T_base_sensor(reader.metadata().extrinsic);
-    const Eigen::Isometry2d align = export_planar(reader.nodes().front().pose * T_base_sensor.inverse()) * export_odometry_at(samples, t0).inverse();
+    const Eigen::Isometry3d align = export_planar(reader.nodes().front().pose * T_base_sensor.inverse()) * track.pose(t0)->inverse();
     odometry.reserve(samples.size());
-    for (const ExportOdomSample& s : samples) odometry.push_back(align * Eigen::Vector2d(s.pose.x, s.pose.y));
+    for (const loc::OdometrySample& s : samples) odometry.push_back((align * Eigen::Vector3d(s.x, s.y, 0)).head<2>());
     // How far the wheels put the base at the last node's time from where the map puts it.
     const Eigen::Vector2d last_base = (reader.nodes().back().pose * T_base_sensor.inverse()).translation().head<2>();
-    const double gap = ((align * export_odometry_at(samples, reader.nodes().back().time_s)).translation() - last_base).norm();
+    const double gap = ((align * *track.pose(reader.nodes().back().time_s)).translation().head<2>() - last_base).norm();
     odometry_json = {{"source", o.odometry}, {"samples", samples.size()}, {"first_s", samples.front().t},
                      {"last_s", samples.back().t}, {"aligned_at_s", t0}, {"last_node_gap_m", gap}};
   }

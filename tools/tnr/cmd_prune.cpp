@@ -80,7 +80,7 @@ struct DenseMap {
 
 // Opens the map and checks it is a chain: nodes by id, one edge from each to the next.
 std::string open_dense(const std::string& path, DenseMap& dense) {
-  if (auto s = dense.reader.open(path); !s) return path + ": " + s.error;
+  if (auto s = dense.reader.open(path); !s) return with_path(path, s.error);
   const auto& nodes = dense.reader.nodes();
   if (nodes.empty()) return path + ": the map has no nodes";
   std::vector<const mapping::MapEdge*> chain;
@@ -276,14 +276,14 @@ int run_prune(PruneOptions& o) {
     put("kept_ids", ids_text(kept_ids));
     put("pruned_ids", ids_text(dropped_ids));
     mapping::MapWriter writer;
-    if (auto s = writer.open(o.out, meta); !s) return fail(kName, kExitRuntime, o.out + ": " + s.error);
+    if (auto s = writer.open(o.out, meta); !s) return fail(kName, kExitRuntime, with_path(o.out, s.error));
     for (std::size_t i : r.kept) {
       mapping::MapNode node;
       {
         std::lock_guard lock(dense.reader_mutex);
-        if (auto s = dense.reader.load_node(nodes[i].id, node); !s) return fail(kName, kExitUsage, o.map + ": " + s.error);
+        if (auto s = dense.reader.load_node(nodes[i].id, node); !s) return fail(kName, kExitUsage, with_path(o.map, s.error));
       }
-      if (auto s = writer.add_node(node); !s) return fail(kName, kExitRuntime, o.out + ": " + s.error);
+      if (auto s = writer.add_node(node); !s) return fail(kName, kExitRuntime, with_path(o.out, s.error));
     }
     for (std::size_t e = 0; e < r.edges.size(); ++e) {
       mapping::MapEdge edge;
@@ -291,9 +291,9 @@ int run_prune(PruneOptions& o) {
       edge.to = nodes[r.kept[e + 1]].id;
       edge.T_from_to = r.edges[e].T;
       edge.covariance = r.edges[e].covariance;
-      if (auto s = writer.add_edge(edge); !s) return fail(kName, kExitRuntime, o.out + ": " + s.error);
+      if (auto s = writer.add_edge(edge); !s) return fail(kName, kExitRuntime, with_path(o.out, s.error));
     }
-    if (auto s = writer.commit(); !s) return fail(kName, kExitRuntime, o.out + ": " + s.error);
+    if (auto s = writer.commit(); !s) return fail(kName, kExitRuntime, with_path(o.out, s.error));
 
     const std::vector<std::size_t> all = [&] {
       std::vector<std::size_t> v(nodes.size());

@@ -1,8 +1,7 @@
 #pragma once
 // Teach's attitude held to gravity. The ICP chain carries roll and pitch from node to node
-// (the wheel odometry is planar), so their small errors add up: on the campus 3-4 deg and
-// 1.3-2.4 m of height over one loop, on the flat loop world 2.5 deg of roll (docs/loop_closing.md).
-// The HDL-32E's own accelerometers see gravity. A scan whose specific force is gravity alone
+// (the wheel odometry is planar), so their small errors add up (docs/loop_closing.md has the
+// figures). The HDL-32E's own accelerometers see gravity. A scan whose specific force is gravity alone
 // (its magnitude within `max_force_error` of g, the base neither turning nor changing speed
 // much) turns the pose a share `gain` of the way towards it: a complementary filter, as the
 // attitude filters of ground robots are, on the tilt only (the axis is horizontal, so the
@@ -30,8 +29,9 @@ struct GravityTiltInput {
 // The rotation C (in the sensor frame) that moves T_map_sensor's tilt `gain` of the way to the
 // accelerometers' (the map's z is up: node 0 is gravity-aligned): the corrected pose is
 // T_map_sensor * C. The identity when the scan's force is not gravity alone; `applied` says which.
-// A correction, not a corrected pose: composed on the right of the node-relative pose, it never
-// needs an inverse (an inverse of a not quite orthonormal pose, fed back, grew without bound).
+// A correction, not a corrected pose: composed on the right of the node-relative pose, it needs
+// no inverse of a pose (Isometry3d::inverse() assumes an exact rotation; fed back node after
+// node, its rounding would grow).
 inline Eigen::Matrix3d gravity_correction(const Eigen::Matrix3d& R_map_sensor, const GravityTiltInput& in,
                                           const GravityTiltConfig& c, bool* applied = nullptr) noexcept {
   if (applied) *applied = false;

@@ -103,7 +103,8 @@ class TeachMapper {
   TeachCounters counters_;
   bool have_node_ = false;
   // The last scan: its pose relative to the current node, and its time (for the odometry delta).
-  GravityTiltInput gravity_input(const fw::Scan& scan, const Eigen::Isometry3d& increment, double t) const noexcept;
+  GravityTiltInput gravity_input(const fw::Scan& scan, const Eigen::Isometry3d& increment, double dt,
+                                 double speed_m_s) const noexcept;
   Eigen::Isometry3d T_node_last_ = Eigen::Isometry3d::Identity();
   double last_time_s_ = 0;
   double last_speed_m_s_ = 0;  // the base's, over the previous scan (gravity's motion gate)
